@@ -1,0 +1,98 @@
+//! The Rankine vortex, eq. (1), in a form without square roots or per-pair division in the
+//! core:
+//!
+//! - inside the core (r <= R): `v = v_R r / R` along perp(d)/r, i.e. `(v_R/R) * perp(d)`;
+//! - outside (r > R): `v = v_R R / r` along perp(d)/r, i.e. `(v_R R) * perp(d) / r²`.
+//!
+//! `v_R / R` (omega) and `v_R R` (gamma), signed by the rotation, are computed once per vortex
+//! per step in [`FieldView`]; a pair then costs one comparison and, in the tail, one division.
+
+use crate::num::Real;
+use crate::state::Vortices;
+
+/// Velocity at offset (dx, dy) from a vortex centre.
+#[inline]
+pub fn rankine<N: Real>(dx: N, dy: N, r2_core: N, omega: N, gamma: N) -> (N, N) {
+    let r2 = dx.mul(dx).add(dy.mul(dy));
+    if r2 <= r2_core {
+        (omega.mul(dy).neg(), omega.mul(dx))
+    } else {
+        let k = N::div_norm2(gamma, dx, dy);
+        (k.mul(dy).neg(), k.mul(dx))
+    }
+}
+
+/// Per-step constants of every live vortex, laid out for the pair loop.
+#[derive(Clone, Debug, Default)]
+pub struct FieldView<N: Real> {
+    pub x: Vec<N>,
+    pub y: Vec<N>,
+    pub r2: Vec<N>,
+    pub omega: Vec<N>,
+    pub gamma: Vec<N>,
+}
+
+impl<N: Real> FieldView<N> {
+    pub fn new() -> Self {
+        FieldView {
+            x: Vec::new(),
+            y: Vec::new(),
+            r2: Vec::new(),
+            omega: Vec::new(),
+            gamma: Vec::new(),
+        }
+    }
+
+    /// Refills the view from the vortices (reusing the buffers).
+    pub fn build(&mut self, v: &Vortices<N>) {
+        self.x.clear();
+        self.y.clear();
+        self.r2.clear();
+        self.omega.clear();
+        self.gamma.clear();
+        for i in 0..v.len() {
+            let r = v.radius[i];
+            let s = if v.sign[i] < 0 {
+                N::ONE.neg()
+            } else {
+                N::ONE
+            };
+            self.x.push(v.x[i]);
+            self.y.push(v.y[i]);
+            self.r2.push(r.mul(r));
+            self.omega.push(v.v_r[i].div(r).mul(s));
+            self.gamma.push(v.v_r[i].mul(r).mul(s));
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The vortices' velocity at (px, py), summed exactly; `skip` leaves one vortex out (a
+    /// vortex is not moved by its own field).
+    #[inline]
+    pub fn velocity_at(&self, px: N, py: N, skip: Option<usize>) -> (N, N) {
+        let mut ax = N::ACC_ZERO;
+        let mut ay = N::ACC_ZERO;
+        for k in 0..self.x.len() {
+            if Some(k) == skip {
+                continue;
+            }
+            let (vx, vy) = rankine(
+                px.sub(self.x[k]),
+                py.sub(self.y[k]),
+                self.r2[k],
+                self.omega[k],
+                self.gamma[k],
+            );
+            ax = N::acc_add(ax, vx);
+            ay = N::acc_add(ay, vy);
+        }
+        (N::acc_finish(ax), N::acc_finish(ay))
+    }
+}

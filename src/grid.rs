@@ -1,0 +1,105 @@
+//! The neighbour grid: a counting sort of particles into square cells at least as large as
+//! the longest interaction range, so every pair within range lies in adjacent cells.
+//!
+//! Queries visit the 3x3 block of cells around a point; the caller still tests the distance.
+//! Because the neighbour sums accumulate exactly (wide integers, see `num`), the order in
+//! which the grid visits neighbours cannot change the result: it equals the brute-force sum
+//! bit for bit (tested). Cell coordinates are clamped to the grid, which keeps adjacency
+//! (clamping moves a coordinate by no more than it moves its neighbour's).
+
+use crate::num::Real;
+
+/// More cells than this and the cells are enlarged (still correct, just less selective).
+const MAX_CELLS: i64 = 1 << 22;
+
+#[derive(Clone, Debug, Default)]
+pub struct Grid<N: Real> {
+    inv_cell: Option<N>,
+    nx: i64,
+    ny: i64,
+    /// start[c]..start[c+1] indexes `order` for cell c.
+    start: Vec<u32>,
+    order: Vec<u32>,
+    cell_of: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl<N: Real> Grid<N> {
+    pub fn new() -> Self {
+        Grid {
+            inv_cell: None,
+            nx: 0,
+            ny: 0,
+            start: Vec::new(),
+            order: Vec::new(),
+            cell_of: Vec::new(),
+            cursor: Vec::new(),
+        }
+    }
+
+    /// Sizes the cells for interactions up to `range` over a width x height domain.
+    pub fn configure(&mut self, range: N, width: N, height: N) {
+        // A margin of 1/64 keeps rounding of x * (1/cell) from splitting a pair in range.
+        let mut cell = range.add(range.mul_ratio(1, 64)).add(N::EPS.mul_ratio(8, 1));
+        loop {
+            let nx = width.div(cell).floor_i64() + 1;
+            let ny = height.div(cell).floor_i64() + 1;
+            if nx.saturating_mul(ny) <= MAX_CELLS {
+                self.nx = nx.max(1);
+                self.ny = ny.max(1);
+                break;
+            }
+            cell = cell.mul(N::from_int(2));
+        }
+        self.inv_cell = Some(N::ONE.div(cell));
+    }
+
+    #[inline]
+    fn coord(&self, v: N, n: i64) -> i64 {
+        let inv = self.inv_cell.unwrap_or(N::ZERO);
+        v.mul(inv).floor_i64().clamp(0, n - 1)
+    }
+
+    /// Sorts the points into cells (reusing the buffers).
+    pub fn build(&mut self, xs: &[N], ys: &[N]) {
+        let cells = (self.nx * self.ny) as usize;
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        self.cell_of.clear();
+        for i in 0..xs.len() {
+            let c = self.coord(ys[i], self.ny) * self.nx + self.coord(xs[i], self.nx);
+            self.cell_of.push(c as u32);
+            self.start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.start[c + 1] += self.start[c];
+        }
+        self.order.clear();
+        self.order.resize(xs.len(), 0);
+        // Fill with a running cursor per cell, in index order (a stable counting sort).
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.start[..cells]);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let k = &mut self.cursor[c as usize];
+            self.order[*k as usize] = i as u32;
+            *k += 1;
+        }
+    }
+
+    /// Calls `f(j)` for every point in the 3x3 cells around (px, py), the point's own index
+    /// included if it is one of them.
+    #[inline]
+    pub fn for_each_near(&self, px: N, py: N, mut f: impl FnMut(usize)) {
+        let cx = self.coord(px, self.nx);
+        let cy = self.coord(py, self.ny);
+        for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {
+            let row = gy * self.nx;
+            let c0 = (row + (cx - 1).max(0)) as usize;
+            let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
+            // Cells c0..=c1 are contiguous in `order`.
+            for &j in &self.order[self.start[c0] as usize..self.start[c1 + 1] as usize] {
+                f(j as usize);
+            }
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! kaen (火炎, "flame"): a deterministic, fixed-point workbench for the particle-and-vortex
+//! field simulation of flames and smoke by Takahashi, Muraoka and Chiba.
+//!
+//! See ARCHITECTURE.md for the bird's-eye view and the invariants.
+
+pub mod field;
+pub mod grid;
+pub mod hash;
+pub mod num;
+pub mod obstacle;
+pub mod particle;
+pub mod path;
+pub mod rng;
+pub mod scene;
+pub mod state;
+pub mod step;
+pub mod vortex;

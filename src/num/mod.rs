@@ -1,0 +1,190 @@
+//! Number types of the simulation.
+//!
+//! The simulation is generic over [`Real`]. Fixed-point formats (`I16F16`, `I32F32`, `I24F8`
+//! and `I48F16` from the `fixed` crate) are the reproducible path; `f64` is the accuracy
+//! reference only. All arithmetic goes through the trait's methods, which have explicit
+//! semantics:
+//!
+//! - `add`, `sub`, `mul`, `div`, `neg` **saturate** at the format's range and count each
+//!   saturation ([`sat`]); division by zero saturates to the signed maximum (0/0 gives 0);
+//! - `mul` and `div` round to nearest with ties away from zero, so they are sign-symmetric:
+//!   `mul(-a, b) == -mul(a, b)` exactly (plain fixed multiplication floors, which makes decays
+//!   of negative values behave differently from positive ones);
+//! - reductions accumulate raw bits in a wider integer ([`Real::Acc`]) with wrapping adds and
+//!   saturate once at the end, so they are exact, associative and order-independent;
+//! - `exp_neg`, `ln`, `exp` and `sqrt` are integer code ([`qmath`]) for fixed formats.
+//!
+//! The `f64` backend mirrors this: it saturates at ±2^31 (the `I32F32` range) and counts it,
+//! so that the reference and the fixed formats bound the same runaway cases the same way.
+
+pub mod decimal;
+mod fixed_impl;
+mod float_impl;
+pub mod qmath;
+pub mod sat;
+
+pub use decimal::Decimal;
+pub use fixed_impl::{I16F16, I24F8, I32F32, I48F16};
+
+use std::fmt::Debug;
+
+/// A number format the simulation can run in.
+pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
+    /// The name used in scene files and on the command line.
+    const NAME: &'static str;
+    const ZERO: Self;
+    const ONE: Self;
+    /// The largest representable value.
+    const MAX: Self;
+    /// The smallest positive step (one unit in the last place; for f64, 2^-52).
+    const EPS: Self;
+    /// Number of fractional bits (52 for f64): sets the precision of derived quantities.
+    const FRAC_BITS: u32;
+
+    /// Wide accumulator for exact reductions.
+    type Acc: Copy + Send + Sync + Debug;
+    const ACC_ZERO: Self::Acc;
+
+    /// Converts a scene value; `None` if it lies outside the format's range.
+    fn from_decimal(d: Decimal) -> Option<Self>;
+    /// `num / den`, correctly rounded (den > 0).
+    fn ratio(num: i64, den: i64) -> Self;
+    fn from_int(v: i64) -> Self {
+        Self::ratio(v, 1)
+    }
+    /// Maps 64 uniformly random bits to [0, 1) (the top bits, so every value is equally likely).
+    fn unit_from_bits(bits: u64) -> Self;
+
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    fn div(self, o: Self) -> Self;
+    fn neg(self) -> Self;
+    /// `self * num / den` with one rounding (den > 0), for closed forms like `v_max * k / n`.
+    fn mul_ratio(self, num: i64, den: i64) -> Self;
+
+    fn abs(self) -> Self {
+        if self < Self::ZERO {
+            self.neg()
+        } else {
+            self
+        }
+    }
+    fn min(self, o: Self) -> Self {
+        if o < self {
+            o
+        } else {
+            self
+        }
+    }
+    fn max(self, o: Self) -> Self {
+        if o > self {
+            o
+        } else {
+            self
+        }
+    }
+    fn is_zero(self) -> bool {
+        self == Self::ZERO
+    }
+
+    /// floor(self) as an integer (saturating to the i64 range).
+    fn floor_i64(self) -> i64;
+    /// Square root of a non-negative value (0 for negative input), rounded to nearest.
+    fn sqrt(self) -> Self;
+    /// exp(-x) for x >= 0 (1 for x <= 0).
+    fn exp_neg(self) -> Self;
+    /// exp(x), saturating.
+    fn exp(self) -> Self;
+    /// ln(x) for x > 0 (saturates to -MAX for x <= 0).
+    fn ln(self) -> Self;
+    /// x^p for x > 0.
+    fn powf(self, p: Self) -> Self {
+        self.ln().mul(p).exp()
+    }
+
+    /// `(dx² + dy²) * k` without rounding dx² first: the squared distance keeps the relative
+    /// precision that a rounded `dx²` would at short range (the kernels' argument d²/D²).
+    fn norm2_mul(dx: Self, dy: Self, k: Self) -> Self {
+        dx.mul(dx).add(dy.mul(dy)).mul(k)
+    }
+    /// `g / (dx² + dy²)` with one rounding where the format allows it cheaply (the Rankine
+    /// tail `Γ perp(d) / r²`).
+    fn div_norm2(g: Self, dx: Self, dy: Self) -> Self {
+        g.div(dx.mul(dx).add(dy.mul(dy)))
+    }
+
+    fn acc_add(acc: Self::Acc, v: Self) -> Self::Acc;
+    /// Saturates the accumulated sum once.
+    fn acc_finish(acc: Self::Acc) -> Self;
+
+    /// The bits of the value in little-endian order, for the state hash.
+    fn hash_bytes(self, out: &mut crate::hash::StateHasher);
+    /// For output (CSV, plots, messages) only: never fed back into the state.
+    fn to_f64(self) -> f64;
+}
+
+/// The formats a scene can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Numeric {
+    I16F16,
+    I32F32,
+    I24F8,
+    I48F16,
+    F64,
+}
+
+impl Numeric {
+    pub const ALL: [Numeric; 5] = [
+        Numeric::I16F16,
+        Numeric::I32F32,
+        Numeric::I24F8,
+        Numeric::I48F16,
+        Numeric::F64,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Numeric::I16F16 => "I16F16",
+            Numeric::I32F32 => "I32F32",
+            Numeric::I24F8 => "I24F8",
+            Numeric::I48F16 => "I48F16",
+            Numeric::F64 => "f64",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Numeric> {
+        Numeric::ALL
+            .into_iter()
+            .find(|n| n.name().eq_ignore_ascii_case(s))
+    }
+}
+
+/// Calls `$body` with the type alias `$N` bound to the concrete type of a [`Numeric`].
+#[macro_export]
+macro_rules! with_numeric {
+    ($numeric:expr, $N:ident => $body:expr) => {
+        match $numeric {
+            $crate::num::Numeric::I16F16 => {
+                type $N = $crate::num::I16F16;
+                $body
+            }
+            $crate::num::Numeric::I32F32 => {
+                type $N = $crate::num::I32F32;
+                $body
+            }
+            $crate::num::Numeric::I24F8 => {
+                type $N = $crate::num::I24F8;
+                $body
+            }
+            $crate::num::Numeric::I48F16 => {
+                type $N = $crate::num::I48F16;
+                $body
+            }
+            $crate::num::Numeric::F64 => {
+                type $N = f64;
+                $body
+            }
+        }
+    };
+}

@@ -1,0 +1,191 @@
+//! Integer transcendental functions on wide fixed-point numbers.
+//!
+//! `fixed` has no exp or ln, and the determinism rules forbid floats in the fixed-point path,
+//! so these are written with integers only: range reduction by ln 2 and a fixed-order Horner
+//! polynomial. Constants are committed integers (ln 2 to 62 and 30 fractional bits) or come
+//! from integer code (the inverse factorials). Two precisions: Q62 in `i128` (for formats with
+//! more than 16 fractional bits, and for rare calls such as sampling) and Q30 in `i64` (the
+//! fast path for 16-bit formats, with an error far below their resolution).
+
+/// 1.0 in Q62.
+pub const Q62_ONE: i128 = 1 << 62;
+/// round(ln 2 * 2^62).
+pub const LN2_Q62: i128 = 3_196_577_161_300_663_915;
+/// 1.0 in Q30.
+pub const Q30_ONE: i64 = 1 << 30;
+/// round(ln 2 * 2^30).
+pub const LN2_Q30: i64 = 744_261_118;
+
+/// round(2^62 / k!) for k = 0..=16, by integer division only.
+const INV_FACT_Q62: [i128; 17] = inv_factorials_q62();
+
+const fn inv_factorials_q62() -> [i128; 17] {
+    let mut out = [0i128; 17];
+    let mut fact: i128 = 1;
+    let mut k = 0;
+    while k < 17 {
+        if k > 0 {
+            fact *= k as i128;
+        }
+        out[k] = (Q62_ONE + fact / 2) / fact;
+        k += 1;
+    }
+    out
+}
+
+/// round(2^30 / k!) for k = 0..=10.
+const INV_FACT_Q30: [i64; 11] = inv_factorials_q30();
+
+const fn inv_factorials_q30() -> [i64; 11] {
+    let mut out = [0i64; 11];
+    let mut fact: i64 = 1;
+    let mut k = 0;
+    while k < 11 {
+        if k > 0 {
+            fact *= k as i64;
+        }
+        out[k] = (Q30_ONE + fact / 2) / fact;
+        k += 1;
+    }
+    out
+}
+
+/// Rounding right shift of a signed value (ties away from zero, so it is sign-symmetric).
+#[inline]
+pub fn round_shr_i128(v: i128, s: u32) -> i128 {
+    if s == 0 {
+        return v;
+    }
+    if s >= 127 {
+        return 0;
+    }
+    let half = 1i128 << (s - 1);
+    if v >= 0 {
+        (v + half) >> s
+    } else {
+        -((-v + half) >> s)
+    }
+}
+
+#[inline]
+fn round_shr_i64(v: i64, s: u32) -> i64 {
+    if s == 0 {
+        return v;
+    }
+    if s >= 63 {
+        return 0;
+    }
+    let half = 1i64 << (s - 1);
+    if v >= 0 {
+        (v + half) >> s
+    } else {
+        -((-v + half) >> s)
+    }
+}
+
+/// exp(y) for y in Q62. Returns `None` when the result does not fit in Q62 with a margin
+/// (y > 60 ln 2). Error: below 2^-48 relative, plus the final rounding.
+pub fn exp_q62(y: i128) -> Option<i128> {
+    let k = y.div_euclid(LN2_Q62);
+    let r = y - k * LN2_Q62; // in [0, ln 2)
+    // Horner over 1/n!, n = 16 down to 0: truncation error r^17/17! < 2^-62.
+    let mut p = INV_FACT_Q62[16];
+    let mut n = 16;
+    while n > 0 {
+        n -= 1;
+        p = INV_FACT_Q62[n] + ((r * p) >> 62);
+    }
+    if k >= 0 {
+        if k > 60 {
+            return None;
+        }
+        Some(p << k)
+    } else {
+        Some(round_shr_i128(p, (-k).min(127) as u32))
+    }
+}
+
+/// exp(-x) for x >= 0 in Q30, result in Q30. Degree-10 polynomial after reduction: error
+/// below 2^-29 absolute, i.e. far below a 16-bit format's resolution of 2^-16.
+pub fn exp_neg_q30(x: i64) -> i64 {
+    if x <= 0 {
+        return Q30_ONE;
+    }
+    let y = -x;
+    let k = y.div_euclid(LN2_Q30);
+    let r = y - k * LN2_Q30;
+    let mut p = INV_FACT_Q30[10];
+    let mut n = 10;
+    while n > 0 {
+        n -= 1;
+        p = INV_FACT_Q30[n] + ((r * p) >> 30);
+    }
+    // k < 0 here.
+    round_shr_i64(p, (-k).min(63) as u32)
+}
+
+/// Natural log of x > 0 given in Q62 (as a non-negative i128), result in Q62.
+/// ln x = e ln 2 + 2 atanh((m-1)/(m+1)) with m in [1, 2). Returns None for x <= 0.
+pub fn ln_q62(x: i128) -> Option<i128> {
+    if x <= 0 {
+        return None;
+    }
+    let bits = 128 - x.leading_zeros() as i32; // position of the top bit + 1
+    let e = bits - 63;
+    let m = if e >= 0 { x >> e } else { x << (-e) };
+    let z = ((m - Q62_ONE) << 62) / (m + Q62_ONE); // in [0, 1/3)
+    let z2 = (z * z) >> 62;
+    let mut term = z;
+    let mut sum: i128 = 0;
+    let mut k: i128 = 0;
+    while term != 0 {
+        sum += term / (2 * k + 1);
+        term = (term * z2) >> 62;
+        k += 1;
+    }
+    Some(e as i128 * LN2_Q62 + 2 * sum)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q62(v: f64) -> i128 {
+        (v * (Q62_ONE as f64)) as i128
+    }
+
+    #[test]
+    fn exp_q62_matches_f64() {
+        let mut y = -40.0;
+        while y < 40.0 {
+            let got = exp_q62(q62(y)).unwrap() as f64 / Q62_ONE as f64;
+            let want = y.exp();
+            // Relative 1e-12, or the Q62 resolution for tiny results.
+            let tol = 1e-12 * want + 2.0f64.powi(-61);
+            assert!((got - want).abs() < tol, "y={y} got={got} want={want}");
+            y += 0.0137;
+        }
+    }
+
+    #[test]
+    fn exp_neg_q30_matches_f64() {
+        for i in 0..200_000i64 {
+            let x = i * 1789; // covers [0, ~330) in Q30 steps
+            let got = exp_neg_q30(x) as f64 / Q30_ONE as f64;
+            let want = (-(x as f64) / Q30_ONE as f64).exp();
+            assert!((got - want).abs() < 2.0f64.powi(-29), "x={x} got={got} want={want}");
+        }
+    }
+
+    #[test]
+    fn ln_q62_matches_f64() {
+        let mut x = 1e-6;
+        while x < 1e6 {
+            let got = ln_q62(q62(x)).unwrap() as f64 / Q62_ONE as f64;
+            assert!((got - x.ln()).abs() < 1e-12, "x={x}");
+            x *= 1.37;
+        }
+        assert_eq!(ln_q62(0), None);
+        assert_eq!(ln_q62(Q62_ONE), Some(0));
+    }
+}

@@ -1,0 +1,39 @@
+//! Counting saturations.
+//!
+//! Every arithmetic operation of the simulation saturates instead of wrapping or panicking
+//! (see ARCHITECTURE.md, "Overflow policy"), and each saturation is counted here. The counter
+//! is per thread: a pass that runs on rayon's workers measures each chunk with [`measure`] on
+//! the thread that runs it and adds the totals back on the calling thread, so the count is
+//! exact and independent of the thread count (addition of integers is associative).
+
+use std::cell::Cell;
+
+thread_local! {
+    static COUNT: Cell<u64> = const { Cell::new(0) };
+}
+
+/// Records one saturation on this thread.
+#[inline(never)]
+#[cold]
+pub fn hit() {
+    COUNT.with(|c| c.set(c.get().wrapping_add(1)));
+}
+
+/// Adds `n` saturations counted elsewhere (on a worker thread) to this thread.
+pub fn add(n: u64) {
+    if n > 0 {
+        COUNT.with(|c| c.set(c.get().wrapping_add(n)));
+    }
+}
+
+/// This thread's running total.
+pub fn total() -> u64 {
+    COUNT.with(|c| c.get())
+}
+
+/// Runs `f` and returns its result with the saturations it caused on this thread.
+pub fn measure<R>(f: impl FnOnce() -> R) -> (R, u64) {
+    let before = total();
+    let r = f();
+    (r, total().wrapping_sub(before))
+}

@@ -1,0 +1,30 @@
+//! Death (SPEC 3.3): a flame particle dies below its death temperature or at its lifetime
+//! (the cut that forms the flame's tips); every particle leaves the simulation at the domain
+//! edge (smoke only there).
+
+use crate::num::Real;
+use crate::scene::params::Params;
+use crate::scene::Kind;
+use crate::state::Particles;
+
+/// Removes the dead; returns how many died.
+pub fn remove_dead<N: Real>(ps: &mut Particles<N>, p: &Params<N>, keep: &mut Vec<bool>) -> u32 {
+    keep.clear();
+    let mut dead = 0;
+    for i in 0..ps.len() {
+        let (x, y) = (ps.x[i], ps.y[i]);
+        let outside = x < N::ZERO || y < N::ZERO || x > p.width || y > p.height;
+        let flame_done = ps.kind[i] == Kind::Flame
+            && (p.p.flame_death_temp.is_some_and(|t| ps.temp[i] < t)
+                || p.p
+                    .lifetime_steps
+                    .is_some_and(|l| ps.age[i] as u64 >= l));
+        let alive = !(outside || flame_done);
+        dead += !alive as u32;
+        keep.push(alive);
+    }
+    if dead > 0 {
+        ps.retain(keep);
+    }
+    dead
+}

@@ -1,0 +1,162 @@
+//! The neighbour sums of eqs. (8) and (11), over the grid.
+//!
+//! For particle i: `heat_i = Σ_{j≠i} g_r(d_ij) T_j` (eq. (8) without β) and
+//! `force_i = Σ_{j≠i} f_0(d_ij) (x_j - x_i)/d_ij` (eq. (11) without S), read from the
+//! positions and temperatures of the previous step. Pairs at distance 0 exert no force (the
+//! direction is undefined). Sums are exact (wide accumulators), so the grid's visiting order
+//! does not matter and the result equals [`brute_force`] bit for bit; chunks run in parallel
+//! and are bit-identical at any thread count.
+
+use crate::grid::Grid;
+use crate::num::{sat, Real};
+use crate::particle::kernels::{bell, scaled_dist2};
+use crate::scene::params::ParticleP;
+use crate::state::Particles;
+use rayon::prelude::*;
+
+/// Particles per parallel task.
+pub const CHUNK: usize = 1024;
+
+/// Which sums a scene needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Wanted {
+    pub heat: bool,
+    pub force: bool,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Sums<N: Real> {
+    pub heat: Vec<N>,
+    pub fx: Vec<N>,
+    pub fy: Vec<N>,
+}
+
+impl<N: Real> Sums<N> {
+    pub fn new() -> Self {
+        Sums {
+            heat: Vec::new(),
+            fx: Vec::new(),
+            fy: Vec::new(),
+        }
+    }
+}
+
+/// Something that lists the candidate neighbours of a point.
+pub trait Neighbours<N: Real>: Sync {
+    fn visit(&self, px: N, py: N, f: impl FnMut(usize));
+}
+
+impl<N: Real> Neighbours<N> for Grid<N> {
+    #[inline]
+    fn visit(&self, px: N, py: N, f: impl FnMut(usize)) {
+        self.for_each_near(px, py, f)
+    }
+}
+
+/// Every particle is a candidate: the O(N²) reference.
+pub struct AllPairs(pub usize);
+
+impl<N: Real> Neighbours<N> for AllPairs {
+    fn visit(&self, _px: N, _py: N, f: impl FnMut(usize)) {
+        (0..self.0).for_each(f)
+    }
+}
+
+/// The sums for particle i over the candidates that `near` lists.
+#[inline]
+fn sums_for<N: Real>(
+    ps: &Particles<N>,
+    k: &ParticleP<N>,
+    want: Wanted,
+    i: usize,
+    near: &impl Neighbours<N>,
+) -> (N, N, N) {
+    let (xi, yi) = (ps.x[i], ps.y[i]);
+    let mut h = N::ACC_ZERO;
+    let mut fx = N::ACC_ZERO;
+    let mut fy = N::ACC_ZERO;
+    near.visit(xi, yi, |j| {
+        if j == i {
+            return;
+        }
+        let dx = ps.x[j].sub(xi);
+        let dy = ps.y[j].sub(yi);
+        if want.heat {
+            let s = scaled_dist2(dx, dy, k.inv_d2);
+            if s < N::ONE {
+                h = N::acc_add(h, bell(s).mul(ps.temp[j]));
+            }
+        }
+        if want.force {
+            let s = scaled_dist2(dx, dy, k.inv_d1_2);
+            if s < N::ONE && !(dx.is_zero() && dy.is_zero()) {
+                // f_0(d) / d with d = D1 sqrt(s); a pair too close to resolve gets no force.
+                let d = k.d1.mul(s.sqrt());
+                if !d.is_zero() {
+                    let f = bell(s).div(d);
+                    fx = N::acc_add(fx, f.mul(dx));
+                    fy = N::acc_add(fy, f.mul(dy));
+                }
+            }
+        }
+    });
+    (N::acc_finish(h), N::acc_finish(fx), N::acc_finish(fy))
+}
+
+/// Fills `out` with every particle's sums, in parallel chunks; returns the saturations.
+pub fn neighbour_sums<N: Real>(
+    ps: &Particles<N>,
+    near: &impl Neighbours<N>,
+    k: &ParticleP<N>,
+    want: Wanted,
+    out: &mut Sums<N>,
+) -> u64 {
+    let n = ps.len();
+    out.heat.resize(n, N::ZERO);
+    out.fx.resize(n, N::ZERO);
+    out.fy.resize(n, N::ZERO);
+    out.heat
+        .par_chunks_mut(CHUNK)
+        .zip(out.fx.par_chunks_mut(CHUNK))
+        .zip(out.fy.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, ((h, fx), fy))| {
+            sat::measure(|| {
+                for o in 0..h.len() {
+                    let i = c * CHUNK + o;
+                    let r = sums_for(ps, k, want, i, near);
+                    h[o] = r.0;
+                    fx[o] = r.1;
+                    fy[o] = r.2;
+                }
+            })
+            .1
+        })
+        .sum()
+}
+
+/// The same sums over all pairs, O(N²): the reference the grid must match.
+pub fn brute_force<N: Real>(ps: &Particles<N>, k: &ParticleP<N>, want: Wanted) -> Sums<N> {
+    let mut out = Sums::new();
+    neighbour_sums(ps, &AllPairs(ps.len()), k, want, &mut out);
+    out
+}
+
+/// Σ_j g_r(|p - x_j|) T_j at a point (no particle excluded): what a particle standing there
+/// would receive through eq. (8), used for the buoyancy on vortex centres.
+pub fn heat_at<N: Real>(
+    ps: &Particles<N>,
+    near: &impl Neighbours<N>,
+    k: &ParticleP<N>,
+    px: N,
+    py: N,
+) -> N {
+    let mut h = N::ACC_ZERO;
+    near.visit(px, py, |j| {
+        let s = scaled_dist2(ps.x[j].sub(px), ps.y[j].sub(py), k.inv_d2);
+        if s < N::ONE {
+            h = N::acc_add(h, bell(s).mul(ps.temp[j]));
+        }
+    });
+    N::acc_finish(h)
+}

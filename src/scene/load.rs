@@ -1,0 +1,635 @@
+//! Reading and checking a scene file. Every check names the file, the line, the column and
+//! the key; nothing is written anywhere before a scene has passed all of them.
+
+use super::error::{key_at, table_at, Loc, SceneError};
+use super::raw;
+use super::*;
+use crate::num::{Decimal, Numeric};
+use std::cmp::Ordering;
+
+/// Counts above these are refused as absurd rather than attempted.
+pub const MAX_STEPS: i64 = 100_000_000;
+pub const MAX_RATE_PER_STEP: i64 = 1_000_000;
+const MAX_BINS: i64 = 1000;
+
+pub fn load_file(path: &str) -> Result<Scene, SceneError> {
+    let src = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.to_string(),
+        line: 0,
+        col: 0,
+        key: String::new(),
+        msg: format!("cannot read scene file: {e}"),
+    })?;
+    load_str(path, &src)
+}
+
+pub fn load_str(file: &str, src: &str) -> Result<Scene, SceneError> {
+    let cx = Cx { file, src };
+    let raw: raw::Scene = toml::from_str(src).map_err(|e| cx.toml_error(&e))?;
+    cx.scene(raw)
+}
+
+#[derive(Clone, Copy)]
+enum Check {
+    Any,
+    Positive,
+    NonNegative,
+    /// Inclusive range.
+    Range(Decimal, Decimal),
+}
+
+struct Cx<'a> {
+    file: &'a str,
+    src: &'a str,
+}
+
+fn dec(s: &str) -> Decimal {
+    Decimal::parse(s).expect("constant")
+}
+
+impl<'a> Cx<'a> {
+    fn err_at(&self, offset: usize, key: &str, msg: impl Into<String>) -> SceneError {
+        let loc = Loc::of_offset(self.src, offset);
+        SceneError {
+            file: self.file.to_string(),
+            line: loc.line,
+            col: loc.col,
+            key: key.to_string(),
+            msg: msg.into(),
+        }
+    }
+
+    fn err_loc(&self, loc: Loc, key: &str, msg: impl Into<String>) -> SceneError {
+        SceneError {
+            file: self.file.to_string(),
+            line: loc.line,
+            col: loc.col,
+            key: key.to_string(),
+            msg: msg.into(),
+        }
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> SceneError {
+        let offset = e.span().map(|s| s.start).unwrap_or(0);
+        let msg = e.message().to_string();
+        // Unknown and missing fields name the key in backticks; the table comes from the file.
+        let named = msg.split('`').nth(1).filter(|_| {
+            msg.starts_with("unknown field") || msg.starts_with("missing field")
+        });
+        let key = match named {
+            Some(k) => {
+                let table = table_at(self.src, offset);
+                if table.is_empty() || msg.starts_with("missing field") && offset == 0 {
+                    k.to_string()
+                } else {
+                    format!("{table}.{k}")
+                }
+            }
+            None => key_at(self.src, offset),
+        };
+        let msg = if msg.starts_with("unknown field") {
+            format!("unknown key ({msg})")
+        } else {
+            msg
+        };
+        self.err_at(offset, &key, msg)
+    }
+
+    fn val(&self, f: &raw::F, key: &str, check: Check) -> Result<Val, SceneError> {
+        let span = f.span();
+        let v = *f.get_ref();
+        if !v.is_finite() {
+            return Err(self.err_at(span.start, key, "must be a finite number"));
+        }
+        let text = &self.src[span.clone()];
+        let d = Decimal::parse(text)
+            .or_else(|| Decimal::from_exact_int(v))
+            .ok_or_else(|| {
+                self.err_at(
+                    span.start,
+                    key,
+                    format!("`{text}` is not a decimal number kaen can read exactly"),
+                )
+            })?;
+        let ok = match check {
+            Check::Any => true,
+            Check::Positive => d.cmp_exact(Decimal::ZERO) == Ordering::Greater,
+            Check::NonNegative => !d.is_negative(),
+            Check::Range(lo, hi) => {
+                d.cmp_exact(lo) != Ordering::Less && d.cmp_exact(hi) != Ordering::Greater
+            }
+        };
+        if !ok {
+            let want = match check {
+                Check::Any => unreachable!(),
+                Check::Positive => "must be greater than zero".to_string(),
+                Check::NonNegative => "must not be negative".to_string(),
+                Check::Range(lo, hi) => format!("must lie in [{lo}, {hi}]"),
+            };
+            return Err(self.err_at(span.start, key, format!("{text}: {want}")));
+        }
+        Ok(Val {
+            d,
+            key: key.to_string(),
+            loc: Loc::of_offset(self.src, span.start),
+        })
+    }
+
+    fn opt(
+        &self,
+        f: &Option<raw::F>,
+        key: &str,
+        default: &str,
+        check: Check,
+    ) -> Result<Val, SceneError> {
+        match f {
+            Some(f) => self.val(f, key, check),
+            None => Ok(Val::default_of(key, dec(default))),
+        }
+    }
+
+    fn need<'b>(
+        &self,
+        f: &'b Option<raw::F>,
+        at: usize,
+        key: &str,
+    ) -> Result<&'b raw::F, SceneError> {
+        f.as_ref()
+            .ok_or_else(|| self.err_at(at, key, "missing key"))
+    }
+
+    fn int(&self, i: &raw::I, key: &str, lo: i64, hi: i64) -> Result<i64, SceneError> {
+        let v = *i.get_ref();
+        if v < lo || v > hi {
+            return Err(self.err_at(
+                i.span().start,
+                key,
+                format!("{v} must lie in [{lo}, {hi}]"),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// A duration in whole steps: round(t / dt), at least `min`.
+    fn steps_of(&self, t: &Val, dt: &Val, min: u64) -> Result<u64, SceneError> {
+        let n = t.d.div_round(dt.d).unwrap_or(0);
+        if n < min as i128 || n > MAX_STEPS as i128 {
+            return Err(self.err_loc(
+                t.loc,
+                &t.key,
+                format!(
+                    "{} is {} steps of dt = {}: must be at least {min} step(s)",
+                    t.d, n, dt.d
+                ),
+            ));
+        }
+        Ok(n as u64)
+    }
+
+    fn rect(&self, r: &raw::Rect, key: &str) -> Result<Rect, SceneError> {
+        let rect = Rect {
+            x_min: self.val(&r.x_min, &format!("{key}.x_min"), Check::Any)?,
+            y_min: self.val(&r.y_min, &format!("{key}.y_min"), Check::Any)?,
+            x_max: self.val(&r.x_max, &format!("{key}.x_max"), Check::Any)?,
+            y_max: self.val(&r.y_max, &format!("{key}.y_max"), Check::Any)?,
+        };
+        self.check_rect(&rect)?;
+        Ok(rect)
+    }
+
+    fn check_rect(&self, r: &Rect) -> Result<(), SceneError> {
+        if r.x_max.d.cmp_exact(r.x_min.d) != Ordering::Greater {
+            return Err(self.err_loc(r.x_max.loc, &r.x_max.key, "must be greater than x_min"));
+        }
+        if r.y_max.d.cmp_exact(r.y_min.d) != Ordering::Greater {
+            return Err(self.err_loc(r.y_max.loc, &r.y_max.key, "must be greater than y_min"));
+        }
+        Ok(())
+    }
+
+    fn less_eq(&self, lo: &Val, hi: &Val) -> Result<(), SceneError> {
+        if lo.d.cmp_exact(hi.d) == Ordering::Greater {
+            return Err(self.err_loc(
+                hi.loc,
+                &hi.key,
+                format!("must not be less than `{}` ({})", lo.key, lo.d),
+            ));
+        }
+        Ok(())
+    }
+
+    fn keys(
+        &self,
+        keys: &[(&raw::F, &raw::F, &raw::F)],
+        key: &str,
+        dt: &Val,
+        check: Check,
+    ) -> Result<Vec<(u64, Val, Val)>, SceneError> {
+        let mut out: Vec<(u64, Val, Val)> = Vec::new();
+        for (i, (t, a, b)) in keys.iter().enumerate() {
+            let k = format!("{key}[{i}]");
+            let t = self.val(t, &format!("{k}.time"), Check::NonNegative)?;
+            let step = self.steps_of(&t, dt, 0)?;
+            if let Some(prev) = out.last() {
+                if step <= prev.0 {
+                    return Err(self.err_loc(
+                        t.loc,
+                        &t.key,
+                        "keyframe times must increase (by at least one step)",
+                    ));
+                }
+            }
+            let (an, bn) = if key.ends_with("path") {
+                ("x", "y")
+            } else {
+                ("vx", "vy")
+            };
+            out.push((
+                step,
+                self.val(a, &format!("{k}.{an}"), check)?,
+                self.val(b, &format!("{k}.{bn}"), check)?,
+            ));
+        }
+        Ok(out)
+    }
+
+    fn trace(&self, v: &Option<toml::Spanned<toml::Value>>, key: &str) -> Result<Trace, SceneError> {
+        let Some(v) = v else { return Ok(Trace::None) };
+        let at = v.span().start;
+        match v.get_ref() {
+            toml::Value::String(s) if s == "all" => Ok(Trace::All),
+            toml::Value::Array(a) => {
+                let mut ids = Vec::with_capacity(a.len());
+                for x in a {
+                    match x {
+                        toml::Value::Integer(i) if *i >= 0 => ids.push(*i as u64),
+                        _ => {
+                            return Err(self.err_at(
+                                at,
+                                key,
+                                "must be \"all\" or a list of non-negative ids",
+                            ))
+                        }
+                    }
+                }
+                ids.sort_unstable();
+                ids.dedup();
+                Ok(Trace::Ids(ids))
+            }
+            _ => Err(self.err_at(at, key, "must be \"all\" or a list of non-negative ids")),
+        }
+    }
+
+    fn scene(&self, r: raw::Scene) -> Result<Scene, SceneError> {
+        let name = match &r.name {
+            Some(n) => {
+                let s = n.get_ref().trim().to_string();
+                let ok = !s.is_empty()
+                    && s.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+                if !ok {
+                    return Err(self.err_at(
+                        n.span().start,
+                        "name",
+                        "must be a non-empty word of letters, digits, '-' and '_' (it names the output folder)",
+                    ));
+                }
+                s
+            }
+            None => std::path::Path::new(self.file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into()),
+        };
+        let seed = match &r.seed {
+            Some(s) => self.int(s, "seed", 0, i64::MAX)? as u64,
+            None => 0,
+        };
+        let numeric = match &r.numeric {
+            Some(n) => Numeric::parse(n.get_ref()).ok_or_else(|| {
+                self.err_at(
+                    n.span().start,
+                    "numeric",
+                    format!(
+                        "unknown number format `{}` (one of I16F16, I32F32, I24F8, I48F16, f64)",
+                        n.get_ref()
+                    ),
+                )
+            })?,
+            None => Numeric::I16F16,
+        };
+        let steps = self.int(&r.steps, "steps", 1, MAX_STEPS)? as u64;
+        // The range of dt that a format represents meaningfully is checked with the format,
+        // in `params`; here only its sign and an absolute upper bound.
+        let dt = self.val(&r.dt, "dt", Check::Range(dec("0.000000001"), dec("1")))?;
+        if dt.d.is_zero() {
+            return Err(self.err_loc(dt.loc, "dt", "must be greater than zero"));
+        }
+        let width = self.val(&r.domain.width, "domain.width", Check::Positive)?;
+        let height = self.val(&r.domain.height, "domain.height", Check::Positive)?;
+
+        let wind = match &r.wind {
+            Some(w) => {
+                let keys: Vec<_> = w.keys.iter().map(|k| (&k.time, &k.vx, &k.vy)).collect();
+                Some(Wind {
+                    vx: self.opt(&w.vx, "wind.vx", "0", Check::Any)?,
+                    vy: self.opt(&w.vy, "wind.vy", "0", Check::Any)?,
+                    keys: self.keys(&keys, "wind.keys", &dt, Check::Any)?,
+                })
+            }
+            None => None,
+        };
+
+        let mut random_vortices = None;
+        let mut scripted_vortices = Vec::new();
+        let mut vortex_buoyancy = true;
+        if let Some(v) = &r.vortices {
+            if let Some(b) = &v.self_buoyancy {
+                vortex_buoyancy = *b.get_ref();
+            }
+            if let Some(rv) = &v.random {
+                let k = |s: &str| format!("vortices.random.{s}");
+                let rv2 = RandomVortices {
+                    rate: self.val(&rv.rate, &k("rate"), Check::Range(dec("0"), dec("1000000")))?,
+                    radius_min: self.val(&rv.radius_min, &k("radius_min"), Check::Positive)?,
+                    radius_max: self.val(&rv.radius_max, &k("radius_max"), Check::Positive)?,
+                    size_exponent: self.opt(
+                        &rv.size_exponent,
+                        &k("size_exponent"),
+                        "-2",
+                        Check::Range(dec("-8"), dec("8")),
+                    )?,
+                    v_max_min: self.val(&rv.v_max_min, &k("v_max_min"), Check::Positive)?,
+                    v_max_max: self.val(&rv.v_max_max, &k("v_max_max"), Check::Positive)?,
+                    growth_steps: {
+                        let t = self.val(&rv.growth_time, &k("growth_time"), Check::Positive)?;
+                        self.steps_of(&t, &dt, 1)?
+                    },
+                    decay_speed: self.val(&rv.decay_speed, &k("decay_speed"), Check::Positive)?,
+                    death_speed: self.val(&rv.death_speed, &k("death_speed"), Check::Positive)?,
+                    region: match &rv.region {
+                        Some(rg) => self.rect(rg, &k("region"))?,
+                        None => Rect {
+                            x_min: Val::default_of(&k("region.x_min"), Decimal::ZERO),
+                            y_min: Val::default_of(&k("region.y_min"), Decimal::ZERO),
+                            x_max: width.clone(),
+                            y_max: height.clone(),
+                        },
+                    },
+                };
+                self.less_eq(&rv2.radius_min, &rv2.radius_max)?;
+                self.less_eq(&rv2.v_max_min, &rv2.v_max_max)?;
+                random_vortices = Some(rv2);
+            }
+            for (i, sv) in v.scripted.iter().enumerate() {
+                let k = |s: &str| format!("vortices.scripted[{i}].{s}");
+                let at = sv.x.span().start;
+                let sign = match &sv.sign {
+                    Some(s) => match *s.get_ref() {
+                        1 => 1,
+                        -1 => -1,
+                        _ => {
+                            return Err(self.err_at(s.span().start, &k("sign"), "must be 1 or -1"))
+                        }
+                    },
+                    None => 1,
+                };
+                let mode = match (&sv.v_r, &sv.v_max) {
+                    (Some(vr), None) => VortexMode::Fixed {
+                        v_r: self.val(vr, &k("v_r"), Check::NonNegative)?,
+                    },
+                    (None, Some(vm)) => VortexMode::Life {
+                        v_max: self.val(vm, &k("v_max"), Check::Positive)?,
+                        growth_steps: {
+                            let t = self.val(
+                                self.need(&sv.growth_time, at, &k("growth_time"))?,
+                                &k("growth_time"),
+                                Check::Positive,
+                            )?;
+                            self.steps_of(&t, &dt, 1)?
+                        },
+                        decay_speed: self.val(
+                            self.need(&sv.decay_speed, at, &k("decay_speed"))?,
+                            &k("decay_speed"),
+                            Check::Positive,
+                        )?,
+                        death_speed: self.val(
+                            self.need(&sv.death_speed, at, &k("death_speed"))?,
+                            &k("death_speed"),
+                            Check::Positive,
+                        )?,
+                    },
+                    _ => {
+                        return Err(self.err_at(
+                            at,
+                            &format!("vortices.scripted[{i}]"),
+                            "give exactly one of `v_r` (fixed for ever) or `v_max` (with a life cycle)",
+                        ))
+                    }
+                };
+                let start_step = match &sv.start_time {
+                    Some(t) => {
+                        let t = self.val(t, &k("start_time"), Check::NonNegative)?;
+                        self.steps_of(&t, &dt, 0)?
+                    }
+                    None => 0,
+                };
+                scripted_vortices.push(ScriptedVortex {
+                    x: self.val(&sv.x, &k("x"), Check::Any)?,
+                    y: self.val(&sv.y, &k("y"), Check::Any)?,
+                    radius: self.val(&sv.radius, &k("radius"), Check::Positive)?,
+                    sign,
+                    mode,
+                    start_step,
+                });
+            }
+        }
+
+        let particles = match &r.particles {
+            Some(p) => {
+                let k = |s: &str| format!("particles.{s}");
+                let d = self.opt(&p.d, &k("D"), "0", Check::NonNegative)?;
+                let consts = ParticleConsts {
+                    alpha: self.val(&p.alpha, &k("alpha"), Check::Range(dec("0"), dec("16")))?,
+                    beta: self.opt(&p.beta, &k("beta"), "0", Check::Range(dec("-16"), dec("16")))?,
+                    d1: match &p.d1 {
+                        Some(f) => self.val(f, &k("D1"), Check::NonNegative)?,
+                        None => Val { key: k("D1"), ..d.clone() },
+                    },
+                    d,
+                    h: self.opt(&p.h, &k("H"), "0", Check::Any)?,
+                    s: self.opt(&p.s, &k("S"), "0", Check::Any)?,
+                    flame_death_temp: match &p.flame_death_temp {
+                        Some(f) => Some(self.val(f, &k("flame_death_temp"), Check::NonNegative)?),
+                        None => None,
+                    },
+                    flame_lifetime_steps: match &p.flame_lifetime {
+                        Some(f) => {
+                            let t = self.val(f, &k("flame_lifetime"), Check::Positive)?;
+                            Some(self.steps_of(&t, &dt, 1)?)
+                        }
+                        None => None,
+                    },
+                };
+                if !consts.beta.is_zero() && consts.d.is_zero() {
+                    return Err(self.err_loc(consts.beta.loc, &k("D"), "beta is not zero, so D (the range of eq. (9)) must be greater than zero"));
+                }
+                if !consts.s.is_zero() && consts.d1.is_zero() {
+                    return Err(self.err_loc(consts.s.loc, &k("D1"), "S is not zero, so D1 (the range of eq. (12)) must be greater than zero"));
+                }
+                consts
+            }
+            None => ParticleConsts {
+                alpha: Val::default_of("particles.alpha", Decimal::int(1)),
+                beta: Val::default_of("particles.beta", Decimal::ZERO),
+                d: Val::default_of("particles.D", Decimal::ZERO),
+                h: Val::default_of("particles.H", Decimal::ZERO),
+                s: Val::default_of("particles.S", Decimal::ZERO),
+                d1: Val::default_of("particles.D1", Decimal::ZERO),
+                flame_death_temp: None,
+                flame_lifetime_steps: None,
+            },
+        };
+
+        let mut sources = Vec::new();
+        for (i, s) in r.sources.iter().enumerate() {
+            let k = |x: &str| format!("source[{i}].{x}");
+            let at = s.shape.span().start;
+            let kind = match s.kind.as_ref().map(|k| (k.get_ref().as_str(), k.span().start)) {
+                None | Some(("flame", _)) => Kind::Flame,
+                Some(("smoke", _)) => Kind::Smoke,
+                Some((other, at)) => {
+                    return Err(self.err_at(at, &k("kind"), format!("unknown particle kind `{other}` (flame or smoke)")))
+                }
+            };
+            let shape = match s.shape.get_ref().as_str() {
+                "point" => SourceShape::Point {
+                    x: self.val(self.need(&s.x, at, &k("x"))?, &k("x"), Check::Any)?,
+                    y: self.val(self.need(&s.y, at, &k("y"))?, &k("y"), Check::Any)?,
+                    jitter: self.opt(&s.jitter, &k("jitter"), "0", Check::NonNegative)?,
+                },
+                "box" => {
+                    let g = |f: &Option<raw::F>, n: &str| -> Result<Val, SceneError> {
+                        self.val(self.need(f, at, &k(n))?, &k(n), Check::Any)
+                    };
+                    let rect = Rect {
+                        x_min: g(&s.x_min, "x_min")?,
+                        y_min: g(&s.y_min, "y_min")?,
+                        x_max: g(&s.x_max, "x_max")?,
+                        y_max: g(&s.y_max, "y_max")?,
+                    };
+                    self.check_rect(&rect)?;
+                    SourceShape::Box(rect)
+                }
+                other => {
+                    return Err(self.err_at(at, &k("shape"), format!("unknown source shape `{other}` (point or box)")))
+                }
+            };
+            let keys: Vec<_> = s.path.iter().map(|p| (&p.time, &p.x, &p.y)).collect();
+            let name = match &s.name {
+                Some(n) => n.get_ref().clone(),
+                None => format!("source{i}"),
+            };
+            if sources.iter().any(|o: &Source| o.name == name) {
+                return Err(self.err_at(at, &k("name"), format!("two sources are named `{name}`: each needs its own random stream")));
+            }
+            sources.push(Source {
+                name,
+                kind,
+                rate: self.int(&s.rate, &k("rate"), 0, MAX_RATE_PER_STEP)? as u32,
+                t0: self.val(&s.t0, &k("T0"), Check::NonNegative)?,
+                shape,
+                path: self.keys(&keys, &k("path"), &dt, Check::Any)?,
+            });
+        }
+
+        let mut obstacles = Vec::new();
+        for (i, o) in r.obstacles.iter().enumerate() {
+            let k = |x: &str| format!("obstacle[{i}].{x}");
+            let at = o.shape.span().start;
+            let g = |f: &Option<raw::F>, n: &str, c: Check| -> Result<Val, SceneError> {
+                self.val(self.need(f, at, &k(n))?, &k(n), c)
+            };
+            obstacles.push(match o.shape.get_ref().as_str() {
+                "box" => {
+                    let rect = Rect {
+                        x_min: g(&o.x_min, "x_min", Check::Any)?,
+                        y_min: g(&o.y_min, "y_min", Check::Any)?,
+                        x_max: g(&o.x_max, "x_max", Check::Any)?,
+                        y_max: g(&o.y_max, "y_max", Check::Any)?,
+                    };
+                    self.check_rect(&rect)?;
+                    Obstacle::Box(rect)
+                }
+                "circle" => Obstacle::Circle {
+                    x: g(&o.x, "x", Check::Any)?,
+                    y: g(&o.y, "y", Check::Any)?,
+                    radius: g(&o.radius, "radius", Check::Positive)?,
+                },
+                other => {
+                    return Err(self.err_at(at, &k("shape"), format!("unknown obstacle shape `{other}` (box or circle)")))
+                }
+            });
+        }
+
+        let output = match &r.output {
+            Some(o) => OutputOpts {
+                radius_bins: match &o.radius_bins {
+                    Some(b) => self.int(b, "output.radius_bins", 1, MAX_BINS)? as u32,
+                    None => 12,
+                },
+                radius_edges: match &o.radius_edges {
+                    Some(edges) => {
+                        let mut out: Vec<Val> = Vec::new();
+                        for (i, e) in edges.iter().enumerate() {
+                            let v = self.val(e, &format!("output.radius_edges[{i}]"), Check::Positive)?;
+                            if let Some(p) = out.last() {
+                                if v.d.cmp_exact(p.d) != Ordering::Greater {
+                                    return Err(self.err_loc(v.loc, &v.key, "edges must increase"));
+                                }
+                            }
+                            out.push(v);
+                        }
+                        if out.len() < 2 {
+                            return Err(self.err_at(0, "output.radius_edges", "needs at least two edges"));
+                        }
+                        Some(out)
+                    }
+                    None => None,
+                },
+                trace_particles: self.trace(&o.trace_particles, "output.trace_particles")?,
+                trace_vortices: self.trace(&o.trace_vortices, "output.trace_vortices")?,
+                temp_bins: match &o.temp_bins {
+                    Some(b) => self.int(b, "output.temp_bins", 1, MAX_BINS)? as u32,
+                    None => 40,
+                },
+            },
+            None => OutputOpts {
+                radius_bins: 12,
+                radius_edges: None,
+                trace_particles: Trace::None,
+                trace_vortices: Trace::None,
+                temp_bins: 40,
+            },
+        };
+
+        Ok(Scene {
+            file: self.file.to_string(),
+            name,
+            seed,
+            numeric,
+            steps,
+            dt,
+            width,
+            height,
+            wind,
+            random_vortices,
+            scripted_vortices,
+            vortex_buoyancy,
+            particles,
+            sources,
+            obstacles,
+            output,
+        })
+    }
+}

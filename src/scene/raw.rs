@@ -1,0 +1,171 @@
+//! The scene file as TOML gives it: every value with its span, every table closed to
+//! unknown keys. Nothing here is checked beyond its type; `load` does the rest.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub type F = Spanned<f64>;
+pub type I = Spanned<i64>;
+pub type S = Spanned<String>;
+pub type B = Spanned<bool>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub name: Option<S>,
+    pub seed: Option<I>,
+    pub numeric: Option<S>,
+    pub steps: I,
+    pub dt: F,
+    pub domain: Domain,
+    pub wind: Option<Wind>,
+    pub vortices: Option<Vortices>,
+    pub particles: Option<Particles>,
+    #[serde(default, rename = "source")]
+    pub sources: Vec<Source>,
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<Obstacle>,
+    pub output: Option<Output>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    pub width: F,
+    pub height: F,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wind {
+    pub vx: Option<F>,
+    pub vy: Option<F>,
+    #[serde(default)]
+    pub keys: Vec<WindKey>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindKey {
+    pub time: F,
+    pub vx: F,
+    pub vy: F,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vortices {
+    pub random: Option<RandomVortices>,
+    #[serde(default)]
+    pub scripted: Vec<Vortex>,
+    pub self_buoyancy: Option<B>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomVortices {
+    pub rate: F,
+    pub radius_min: F,
+    pub radius_max: F,
+    pub size_exponent: Option<F>,
+    pub v_max_min: F,
+    pub v_max_max: F,
+    pub growth_time: F,
+    pub decay_speed: F,
+    pub death_speed: F,
+    pub region: Option<Rect>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rect {
+    pub x_min: F,
+    pub y_min: F,
+    pub x_max: F,
+    pub y_max: F,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vortex {
+    pub x: F,
+    pub y: F,
+    pub radius: F,
+    pub sign: Option<I>,
+    /// Set for a vortex fixed for ever at this speed on its radius.
+    pub v_r: Option<F>,
+    /// Set (with the three below) for a vortex with a life cycle.
+    pub v_max: Option<F>,
+    pub growth_time: Option<F>,
+    pub decay_speed: Option<F>,
+    pub death_speed: Option<F>,
+    pub start_time: Option<F>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particles {
+    pub alpha: F,
+    pub beta: Option<F>,
+    #[serde(rename = "D")]
+    pub d: Option<F>,
+    #[serde(rename = "H")]
+    pub h: Option<F>,
+    #[serde(rename = "S")]
+    pub s: Option<F>,
+    #[serde(rename = "D1")]
+    pub d1: Option<F>,
+    pub flame_death_temp: Option<F>,
+    pub flame_lifetime: Option<F>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    pub name: Option<S>,
+    pub shape: S,
+    pub kind: Option<S>,
+    pub rate: I,
+    #[serde(rename = "T0")]
+    pub t0: F,
+    pub x: Option<F>,
+    pub y: Option<F>,
+    pub jitter: Option<F>,
+    pub x_min: Option<F>,
+    pub y_min: Option<F>,
+    pub x_max: Option<F>,
+    pub y_max: Option<F>,
+    #[serde(default)]
+    pub path: Vec<PathKey>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathKey {
+    pub time: F,
+    pub x: F,
+    pub y: F,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    pub shape: S,
+    pub x: Option<F>,
+    pub y: Option<F>,
+    pub radius: Option<F>,
+    pub x_min: Option<F>,
+    pub y_min: Option<F>,
+    pub x_max: Option<F>,
+    pub y_max: Option<F>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    pub radius_bins: Option<I>,
+    pub radius_edges: Option<Vec<F>>,
+    pub trace_particles: Option<Spanned<toml::Value>>,
+    pub trace_vortices: Option<Spanned<toml::Value>>,
+    pub temp_bins: Option<I>,
+}

@@ -1,0 +1,54 @@
+//! The simulation state: plain data, no behaviour beyond bookkeeping and hashing.
+//!
+//! Particles and vortices are structures of arrays. Ids are never reused, so a trace or an
+//! accuracy comparison can match the same particle across runs.
+
+mod particles;
+mod vortices;
+
+pub use particles::Particles;
+pub use vortices::{NewVortex, Phase, Vortices};
+
+use crate::hash::StateHasher;
+use crate::num::Real;
+use crate::rng::Stream;
+
+#[derive(Clone, Debug)]
+pub struct World<N: Real> {
+    /// Steps completed.
+    pub step: u64,
+    pub particles: Particles<N>,
+    pub vortices: Vortices<N>,
+    pub next_particle_id: u64,
+    pub next_vortex_id: u64,
+    /// Random vortex births.
+    pub birth_rng: Stream,
+    /// One per source, in scene order.
+    pub source_rngs: Vec<Stream>,
+}
+
+impl<N: Real> World<N> {
+    /// The state hash: every field of every particle and vortex, the id counters and the
+    /// position of every random stream.
+    pub fn hash(&self) -> u64 {
+        let mut h = StateHasher::new();
+        h.write_u64(self.step);
+        h.write_u64(self.next_particle_id);
+        h.write_u64(self.next_vortex_id);
+        self.particles.hash_into(&mut h);
+        self.vortices.hash_into(&mut h);
+        self.birth_rng.hash_into(&mut h);
+        h.write_len(self.source_rngs.len());
+        for r in &self.source_rngs {
+            r.hash_into(&mut h);
+        }
+        h.finish()
+    }
+}
+
+pub(crate) fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
+    h.write_len(v.len());
+    for x in v {
+        x.hash_bytes(h);
+    }
+}

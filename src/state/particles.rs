@@ -1,0 +1,101 @@
+use super::hash_vec;
+use crate::hash::StateHasher;
+use crate::num::Real;
+use crate::scene::Kind;
+
+/// Flame and smoke particles. `vx, vy` is the velocity computed in the last step: by eq. (6)
+/// as written, it moves the particle in the *next* step.
+#[derive(Clone, Debug, Default)]
+pub struct Particles<N: Real> {
+    pub id: Vec<u64>,
+    pub kind: Vec<Kind>,
+    pub x: Vec<N>,
+    pub y: Vec<N>,
+    pub vx: Vec<N>,
+    pub vy: Vec<N>,
+    pub temp: Vec<N>,
+    /// Steps lived.
+    pub age: Vec<u32>,
+}
+
+impl<N: Real> Particles<N> {
+    pub fn new() -> Self {
+        Particles {
+            id: Vec::new(),
+            kind: Vec::new(),
+            x: Vec::new(),
+            y: Vec::new(),
+            vx: Vec::new(),
+            vy: Vec::new(),
+            temp: Vec::new(),
+            age: Vec::new(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    pub fn push(&mut self, id: u64, kind: Kind, x: N, y: N, temp: N) {
+        self.id.push(id);
+        self.kind.push(kind);
+        self.x.push(x);
+        self.y.push(y);
+        self.vx.push(N::ZERO);
+        self.vy.push(N::ZERO);
+        self.temp.push(temp);
+        self.age.push(0);
+    }
+
+    /// Keeps the particles for which `keep[i]`, in order (stable, so ids stay sorted).
+    pub fn retain(&mut self, keep: &[bool]) {
+        let mut w = 0;
+        for r in 0..self.len() {
+            if keep[r] {
+                if w != r {
+                    self.id[w] = self.id[r];
+                    self.kind[w] = self.kind[r];
+                    self.x[w] = self.x[r];
+                    self.y[w] = self.y[r];
+                    self.vx[w] = self.vx[r];
+                    self.vy[w] = self.vy[r];
+                    self.temp[w] = self.temp[r];
+                    self.age[w] = self.age[r];
+                }
+                w += 1;
+            }
+        }
+        self.id.truncate(w);
+        self.kind.truncate(w);
+        self.x.truncate(w);
+        self.y.truncate(w);
+        self.vx.truncate(w);
+        self.vy.truncate(w);
+        self.temp.truncate(w);
+        self.age.truncate(w);
+    }
+
+    pub fn hash_into(&self, h: &mut StateHasher) {
+        h.write_len(self.id.len());
+        for &id in &self.id {
+            h.write_u64(id);
+        }
+        h.write_len(self.kind.len());
+        for &k in &self.kind {
+            h.write_u8(k as u8);
+        }
+        hash_vec(h, &self.x);
+        hash_vec(h, &self.y);
+        hash_vec(h, &self.vx);
+        hash_vec(h, &self.vy);
+        hash_vec(h, &self.temp);
+        h.write_len(self.age.len());
+        for &a in &self.age {
+            h.write_u32(a);
+        }
+    }
+}

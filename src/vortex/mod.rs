@@ -1,0 +1,4 @@
+//! The vortices' rules: life cycle (births, growth, decay, death) and motion.
+
+pub mod life;
+pub mod motion;

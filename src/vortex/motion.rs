@@ -1,0 +1,85 @@
+//! Vortex motion (SPEC 2.5): a centre moves with the field at its centre made by the other
+//! vortices and the wind (its own field does not act on itself: it is zero there anyway, and
+//! SPEC leaves it open), plus the particles' buoyancy f_v = (0, H T_c) with
+//! `T_c = β Σ_j g_r(|c - x_j|) T_j`, what a particle standing at the centre would receive
+//! through eq. (8). Explicit Euler on the state at t: `c(t+dt) = c(t) + (u + f_v dt) dt`.
+//! A centre that leaves the domain dies; one that enters an obstacle bounces (SPEC 2.6).
+
+use crate::field::FieldView;
+use crate::num::{sat, Real};
+use crate::obstacle;
+use crate::particle::interaction::{heat_at, Neighbours};
+use crate::scene::params::Params;
+use crate::state::{Particles, Vortices};
+use rayon::prelude::*;
+
+/// The particles a vortex feels, if the scene asks for vortex buoyancy.
+pub struct Buoyancy<'a, N: Real, G: Neighbours<N>> {
+    pub particles: &'a Particles<N>,
+    pub near: &'a G,
+}
+
+/// Velocities of all vortex centres at t (into `vx`, `vy`); returns the saturations.
+pub fn velocities<N: Real, G: Neighbours<N>>(
+    view: &FieldView<N>,
+    wind: (N, N),
+    p: &Params<N>,
+    buoy: Option<Buoyancy<N, G>>,
+    vx: &mut Vec<N>,
+    vy: &mut Vec<N>,
+) -> u64 {
+    let n = view.len();
+    vx.resize(n, N::ZERO);
+    vy.resize(n, N::ZERO);
+    vx.par_iter_mut()
+        .zip(vy.par_iter_mut())
+        .enumerate()
+        .map(|(i, (ox, oy))| {
+            sat::measure(|| {
+                let (fx, fy) = view.velocity_at(view.x[i], view.y[i], Some(i));
+                let mut uy = fy.add(wind.1);
+                if let Some(b) = &buoy {
+                    let h = heat_at(b.particles, b.near, &p.p, view.x[i], view.y[i]);
+                    let t_c = p.p.beta.mul(h);
+                    uy = uy.add(p.p.h.mul(t_c).mul(p.dt));
+                }
+                *ox = fx.add(wind.0);
+                *oy = uy;
+            })
+            .1
+        })
+        .sum()
+}
+
+/// Moves the centres, bounces them off obstacles and removes those that left the domain;
+/// returns how many died.
+pub fn advance<N: Real>(
+    v: &mut Vortices<N>,
+    p: &Params<N>,
+    vx: &[N],
+    vy: &[N],
+    collide: bool,
+    keep: &mut Vec<bool>,
+) -> u32 {
+    keep.clear();
+    let mut dead = 0;
+    for i in 0..v.len() {
+        let prev = (v.x[i], v.y[i]);
+        v.x[i] = v.x[i].add(vx[i].mul(p.dt));
+        v.y[i] = v.y[i].add(vy[i].mul(p.dt));
+        let mut alive = true;
+        if collide {
+            alive = obstacle::collide(&p.obstacles, &mut v.x[i], &mut v.y[i], None, prev);
+        }
+        let (x, y) = (v.x[i], v.y[i]);
+        if x < N::ZERO || y < N::ZERO || x > p.width || y > p.height {
+            alive = false;
+        }
+        dead += !alive as u32;
+        keep.push(alive);
+    }
+    if dead > 0 {
+        v.retain(keep);
+    }
+    dead
+}
