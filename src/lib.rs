@@ -11,6 +11,7 @@ pub mod obstacle;
 pub mod particle;
 pub mod path;
 pub mod rng;
+pub mod run;
 pub mod scene;
 pub mod state;
 pub mod step;

@@ -1,1 +1,155 @@
-fn main() {}
+//! The `kaen` command: run a scene, print its hash, or explain its passes.
+
+use clap::{Parser, Subcommand};
+use kaen::num::Numeric;
+use kaen::run::{self, RunError, RunOpts};
+use kaen::scene::{self, Scene};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "kaen", version, about = "Deterministic fixed-point flames and smoke from particles and a vortex field")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(clap::Args)]
+struct Common {
+    /// The scene file (TOML; see docs/scene-format.md).
+    scene: String,
+    /// Number of steps (overrides the scene's `steps`).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Random seed (overrides the scene's `seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number format: I16F16, I32F32, I24F8, I48F16 or f64 (overrides the scene's `numeric`).
+    #[arg(long)]
+    numeric: Option<String>,
+    /// Worker threads (default: all cores). Results are identical at any count.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scene and write stats.csv, radius.csv, traces, summary.json and plots/.
+    Run {
+        #[command(flatten)]
+        common: Common,
+        /// Output directory (default: runs/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// List the passes the scene would run, and why, then stop.
+        #[arg(long)]
+        explain: bool,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Print the final state hash of a scene (16 hex digits).
+    Hash {
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+/// A bad command-line value: one line, exit status 2, like a bad scene value.
+fn cli_error(scene: &str, key: &str, msg: &str) -> ExitCode {
+    eprintln!("{scene}: command line: --{key}: {msg}");
+    ExitCode::from(2)
+}
+
+fn load(c: &Common) -> Result<Scene, ExitCode> {
+    let mut sc = scene::load_file(&c.scene).map_err(|e| {
+        eprintln!("{e}");
+        ExitCode::from(2)
+    })?;
+    if let Some(n) = c.steps {
+        if n == 0 || n > scene::MAX_STEPS as u64 {
+            return Err(cli_error(&c.scene, "steps", &format!("{n} must lie in [1, {}]", scene::MAX_STEPS)));
+        }
+        sc.steps = n;
+    }
+    if let Some(s) = c.seed {
+        sc.seed = s;
+    }
+    if let Some(f) = &c.numeric {
+        sc.numeric = Numeric::parse(f).ok_or_else(|| {
+            cli_error(&c.scene, "numeric", &format!("unknown number format `{f}` (one of I16F16, I32F32, I24F8, I48F16, f64)"))
+        })?;
+    }
+    if let Some(t) = c.threads {
+        if t == 0 || t > 1024 {
+            return Err(cli_error(&c.scene, "threads", "must lie in [1, 1024]"));
+        }
+        // The global pool can be built once per process; the CLI builds it here first.
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(t).build_global();
+    }
+    Ok(sc)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Run { common, out, explain, quiet } => {
+            let sc = match load(&common) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            if explain {
+                return match run::explain(&sc) {
+                    Ok(text) => {
+                        print!("{text}");
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("{e}");
+                        ExitCode::from(2)
+                    }
+                };
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
+            let opts = RunOpts { out: out.clone(), progress: !quiet };
+            match run::run(&sc, &opts) {
+                Ok(r) => {
+                    println!(
+                        "{}: {} steps in {}, final hash {}, {} saturations; outputs in {}",
+                        sc.name,
+                        sc.steps,
+                        r.summary["numeric"].as_str().unwrap_or("?"),
+                        kaen::hash::hex(r.final_hash),
+                        r.saturations,
+                        out.display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(RunError::Scene(e)) => {
+                    eprintln!("{e}");
+                    ExitCode::from(2)
+                }
+                Err(RunError::Io(e)) => {
+                    eprintln!("kaen: cannot write outputs: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Cmd::Hash { common } => {
+            let sc = match load(&common) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            match run::hash_only(&sc) {
+                Ok(h) => {
+                    println!("{}", kaen::hash::hex(h));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("{e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+    }
+}

@@ -12,7 +12,7 @@ pub mod params;
 mod raw;
 
 pub use error::{Loc, SceneError};
-pub use load::{load_file, load_str};
+pub use load::{load_file, load_str, MAX_STEPS};
 
 use crate::num::{Decimal, Numeric};
 

@@ -1,0 +1,238 @@
+//! The run's figures: counts and temperatures over time, births per radius against eq. (2),
+//! the temperature histogram, and traced vortices and particles against their closed forms.
+
+use super::plots::{draw, Bars, Chart, Series as Line};
+use super::radius_law;
+use super::stats::StatsRow;
+use super::traces::Traces;
+use crate::num::Real;
+use crate::step::Engine;
+use std::path::Path;
+
+/// Time series collected during the run (output only).
+#[derive(Default)]
+pub struct Series {
+    pub time: Vec<f64>,
+    pub vortices: Vec<f64>,
+    pub flame: Vec<f64>,
+    pub smoke: Vec<f64>,
+    pub tmin: Vec<f64>,
+    pub tmean: Vec<f64>,
+    pub tmax: Vec<f64>,
+    pub birth_radii: Vec<f64>,
+    pub particle_births: u64,
+}
+
+impl Series {
+    pub fn push(&mut self, r: &StatsRow) {
+        self.time.push(r.time);
+        self.vortices.push(r.vortices as f64);
+        self.flame.push(r.flame as f64);
+        self.smoke.push(r.smoke as f64);
+        self.tmin.push(r.temp_min);
+        self.tmean.push(r.temp_mean);
+        self.tmax.push(r.temp_max);
+        self.particle_births += r.report.particle_births as u64;
+    }
+}
+
+fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    a.iter().cloned().zip(b.iter().cloned()).collect()
+}
+
+/// Draws every figure; returns the fitted size exponent if there were random births.
+pub fn draw_all<N: Real>(
+    dir: &Path,
+    eng: &Engine<N>,
+    s: &Series,
+    edges: &[N],
+    temps: &[f64],
+    traces: &Traces,
+) -> Result<Option<f64>, String> {
+    let line = |name, points| Line {
+        name,
+        points,
+        closed_form: false,
+    };
+    draw(
+        &dir.join("counts.png"),
+        &Chart {
+            title: "Vortices and particles",
+            x_label: "time",
+            y_label: "count",
+            log_x: false,
+            log_y: false,
+            bars: None,
+            series: vec![
+                line("vortices", zip(&s.time, &s.vortices)),
+                line("flame", zip(&s.time, &s.flame)),
+                line("smoke", zip(&s.time, &s.smoke)),
+            ],
+            note: None,
+        },
+    )?;
+    draw(
+        &dir.join("temperature.png"),
+        &Chart {
+            title: "Particle temperature (eq. 8)",
+            x_label: "time",
+            y_label: "T",
+            log_x: false,
+            log_y: false,
+            bars: None,
+            series: vec![
+                line("max", zip(&s.time, &s.tmax)),
+                line("mean", zip(&s.time, &s.tmean)),
+                line("min", zip(&s.time, &s.tmin)),
+            ],
+            note: None,
+        },
+    )?;
+
+    let p = &eng.params;
+    let mut fitted = None;
+    if let (Some(r), false) = (&p.random, s.birth_radii.is_empty()) {
+        let (a, b) = (r.r_min.to_f64(), r.r_max.to_f64());
+        let e: Vec<f64> = edges.iter().map(|e| e.to_f64()).collect();
+        let n = s.birth_radii.len() as f64;
+        let counts = radius_law::bin_counts(&s.birth_radii, &e);
+        let bars: Vec<(f64, f64, f64)> = counts
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| (e[k], e[k + 1], c as f64 / (n * (e[k + 1] - e[k]))))
+            .collect();
+        let pe = r.exponent.to_f64();
+        let law: Vec<(f64, f64)> = (0..=200)
+            .map(|i| {
+                let x = a * (b / a).powf(i as f64 / 200.0);
+                (x, radius_law::density(pe, a, b, x))
+            })
+            .collect();
+        let fit = radius_law::fit_exponent(&s.birth_radii, a, b);
+        fitted = fit;
+        let (chi, dof) = radius_law::chi_square(&s.birth_radii, pe, &e);
+        draw(
+            &dir.join("radius_births.png"),
+            &Chart {
+                title: "Birth radii against eq. (2), n(R) = N R^p",
+                x_label: "radius R",
+                y_label: "density of births",
+                log_x: true,
+                log_y: true,
+                bars: Some(Bars {
+                    name: format!("{} births", s.birth_radii.len()),
+                    bars,
+                }),
+                series: vec![Line {
+                    name: "eq. (2)",
+                    points: law,
+                    closed_form: true,
+                }],
+                note: Some(format!(
+                    "scene exponent p = {pe}; fitted p = {:.3}; chi-square {chi:.1} on {dof} dof",
+                    fit.unwrap_or(f64::NAN)
+                )),
+            },
+        )?;
+    }
+
+    if !temps.is_empty() {
+        let lo = temps.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = temps.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let nb = p.output.temp_bins as usize;
+        let width = if hi > lo { (hi - lo) / nb as f64 } else { 1.0 };
+        let mut counts = vec![0usize; nb];
+        for &t in temps {
+            let k = (((t - lo) / width) as usize).min(nb - 1);
+            counts[k] += 1;
+        }
+        draw(
+            &dir.join("temperature_hist.png"),
+            &Chart {
+                title: "Particle temperatures at the last step",
+                x_label: "T",
+                y_label: "particles",
+                log_x: false,
+                log_y: false,
+                bars: Some(Bars {
+                    name: format!("{} particles", temps.len()),
+                    bars: counts
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &c)| (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64))
+                        .collect(),
+                }),
+                series: vec![],
+                note: None,
+            },
+        )?;
+    }
+
+    let dt = p.dt.to_f64();
+    for (id, v) in &traces.vortices {
+        let t: Vec<f64> = v.points.iter().map(|q| q.0 as f64 * dt).collect();
+        // Closed forms of eqs. (3)-(4) from the vortex's birth constants.
+        let closed = |step: u64| -> (f64, f64) {
+            let k = (step - v.born_step) as f64;
+            let n = v.growth_steps.max(1) as f64;
+            if v.fixed {
+                (v.v_max, v.r0)
+            } else if k <= n {
+                (v.v_max * k / n, v.r0)
+            } else {
+                let r = v.r0 + (k - n) * v.decay_step;
+                (v.v_max * v.r0 / r, r)
+            }
+        };
+        let cv: Vec<(f64, f64)> = v.points.iter().map(|q| (q.0 as f64 * dt, closed(q.0).0)).collect();
+        let cr: Vec<(f64, f64)> = v.points.iter().map(|q| (q.0 as f64 * dt, closed(q.0).1)).collect();
+        let vr: Vec<f64> = v.points.iter().map(|q| q.1).collect();
+        let rr: Vec<f64> = v.points.iter().map(|q| q.2).collect();
+        for (file, title, ylab, sim, cf, cname) in [
+            (format!("vortex_{id}_speed.png"), format!("Vortex {id}: speed on the radius"), "v_R", zip(&t, &vr), cv, "eqs. (3)-(4)"),
+            (format!("vortex_{id}_radius.png"), format!("Vortex {id}: radius"), "R", zip(&t, &rr), cr, "eq. (4)"),
+        ] {
+            draw(
+                &dir.join(file),
+                &Chart {
+                    title: &title,
+                    x_label: "time",
+                    y_label: ylab,
+                    log_x: false,
+                    log_y: false,
+                    bars: None,
+                    series: vec![
+                        line("simulated", sim),
+                        Line { name: cname, points: cf, closed_form: true },
+                    ],
+                    note: None,
+                },
+            )?;
+        }
+    }
+    let alpha = p.p.alpha.to_f64();
+    for (id, tr) in &traces.particles {
+        let sim: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, q.1)).collect();
+        // The first sighting is after the particle's first step: T0 = T / alpha^age there.
+        let (a0, t_first) = tr.points.first().map(|q| (q.0, q.1)).unwrap_or((0, tr.t0));
+        let t0 = if alpha > 0.0 { t_first / alpha.powi(a0 as i32) } else { tr.t0 };
+        let cf: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, t0 * alpha.powi(q.0 as i32))).collect();
+        draw(
+            &dir.join(format!("particle_{id}.png")),
+            &Chart {
+                title: &format!("Particle {id} ({}): temperature", tr.kind.name()),
+                x_label: "age (time)",
+                y_label: "T",
+                log_x: false,
+                log_y: false,
+                bars: None,
+                series: vec![
+                    line("simulated", sim),
+                    Line { name: "isolated: T0 alpha^n", points: cf, closed_form: true },
+                ],
+                note: None,
+            },
+        )?;
+    }
+    Ok(fitted)
+}

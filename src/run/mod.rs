@@ -1,0 +1,227 @@
+//! The experiment runner: a scene in, per-step statistics (CSV), traces, a summary and plots
+//! out. Everything is written into `<out>.partial-<pid>` and moved into place only when the
+//! run has finished, so a failed run never leaves a half-written output directory.
+
+mod plots;
+mod progress;
+pub mod radius_law;
+pub mod stats;
+mod traces;
+
+use crate::hash::hex;
+use crate::num::Real;
+use crate::scene::params::Params;
+use crate::scene::{Scene, SceneError};
+use crate::step::{Engine, Pass};
+use progress::Progress;
+use stats::{radius_counts, StatsRow, RADIUS_HEADER, STATS_HEADER};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use traces::Traces;
+
+#[derive(Clone, Debug)]
+pub struct RunOpts {
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+#[derive(Debug)]
+pub enum RunError {
+    /// The scene cannot run in the chosen format (exit status 2).
+    Scene(SceneError),
+    /// Writing the outputs failed (exit status 1).
+    Io(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Scene(e) => write!(f, "{e}"),
+            RunError::Io(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub final_hash: u64,
+    pub saturations: u64,
+    pub summary: serde_json::Value,
+}
+
+fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
+    move |e| RunError::Io(format!("{}: {e}", path.display()))
+}
+
+/// Runs a scene (in its own number format) and writes its outputs.
+pub fn run(scene: &Scene, opts: &RunOpts) -> Result<RunResult, RunError> {
+    crate::with_numeric!(scene.numeric, N => {
+        let params = Params::<N>::from_scene(scene).map_err(RunError::Scene)?;
+        run_typed::<N>(scene, params, opts)
+    })
+}
+
+/// The final state hash after the scene's steps, with no output written.
+pub fn hash_only(scene: &Scene) -> Result<u64, SceneError> {
+    crate::with_numeric!(scene.numeric, N => {
+        let params = Params::<N>::from_scene(scene)?;
+        let steps = params.steps;
+        let mut eng = Engine::new(params);
+        for _ in 0..steps {
+            eng.step();
+        }
+        Ok(eng.world.hash())
+    })
+}
+
+/// The pass listing of `kaen run --explain`.
+pub fn explain(scene: &Scene) -> Result<String, SceneError> {
+    crate::with_numeric!(scene.numeric, N => {
+        let params = Params::<N>::from_scene(scene)?;
+        let eng = Engine::new(params);
+        Ok(format!(
+            "scene {} ({} steps, {}):\n{}",
+            scene.name,
+            scene.steps,
+            N::NAME,
+            eng.plan.explain()
+        ))
+    })
+}
+
+fn run_typed<N: Real>(
+    scene: &Scene,
+    params: Params<N>,
+    opts: &RunOpts,
+) -> Result<RunResult, RunError> {
+    let out = &opts.out;
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(io(parent))?;
+    let leaf = out
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| scene.name.clone());
+    let partial = parent.join(format!("{leaf}.partial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&partial);
+    let result = write_run::<N>(scene, params, &partial, opts.progress);
+    match result {
+        Ok(r) => {
+            if out.exists() {
+                std::fs::remove_dir_all(out).map_err(io(out))?;
+            }
+            std::fs::rename(&partial, out).map_err(io(out))?;
+            Ok(r)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&partial);
+            Err(e)
+        }
+    }
+}
+
+fn write_run<N: Real>(
+    scene: &Scene,
+    params: Params<N>,
+    dir: &Path,
+    progress: bool,
+) -> Result<RunResult, RunError> {
+    let plots_dir = dir.join("plots");
+    std::fs::create_dir_all(&plots_dir).map_err(io(&plots_dir))?;
+    let stats_path = dir.join("stats.csv");
+    let radius_path = dir.join("radius.csv");
+    let mut stats = csv::Writer::from_path(&stats_path).map_err(io(&stats_path))?;
+    let mut radius = csv::Writer::from_path(&radius_path).map_err(io(&radius_path))?;
+    stats.write_record(STATS_HEADER).map_err(io(&stats_path))?;
+    radius.write_record(RADIUS_HEADER).map_err(io(&radius_path))?;
+
+    let steps = params.steps;
+    let dt = params.dt;
+    let edges = params.radius_edges.clone();
+    let edge_text: Vec<String> = edges.iter().map(|e| stats::fmt(e.to_f64())).collect();
+    let mut traces = Traces::open(dir, &params.output)?;
+    let mut eng = Engine::new(params);
+    let mut alive = vec![0u64; edges.len() - 1];
+    let mut born = vec![0u64; edges.len() - 1];
+    let mut series = figures::Series::default();
+    let bar = Progress::new(&scene.name, steps, progress);
+    let started = Instant::now();
+    for _ in 0..steps {
+        let rep = eng.step();
+        let w = &eng.world;
+        let row = StatsRow::of(w, dt, rep);
+        stats.write_record(row.record()).map_err(io(&stats_path))?;
+        radius_counts(w, &edges, &mut alive, &mut born);
+        for b in 0..alive.len() {
+            radius
+                .write_record([
+                    w.step.to_string(),
+                    edge_text[b].clone(),
+                    edge_text[b + 1].clone(),
+                    alive[b].to_string(),
+                    born[b].to_string(),
+                ])
+                .map_err(io(&radius_path))?;
+        }
+        for i in 0..w.vortices.len() {
+            if w.vortices.age[i] == 0 {
+                series.birth_radii.push(w.vortices.radius[i].to_f64());
+            }
+        }
+        traces.record(w)?;
+        series.push(&row);
+        bar.tick(w.step, w.particles.len(), w.vortices.len());
+    }
+    bar.finish();
+    let wall = started.elapsed().as_secs_f64();
+    stats.flush().map_err(io(&stats_path))?;
+    radius.flush().map_err(io(&radius_path))?;
+    traces.flush()?;
+
+    let final_hash = eng.world.hash();
+    let temps: Vec<f64> = eng.world.particles.temp.iter().map(|t| t.to_f64()).collect();
+    let fitted = figures::draw_all(&plots_dir, &eng, &series, &edges, &temps, &traces)
+        .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
+
+    let mut pass_seconds = serde_json::Map::new();
+    for (p, _) in &eng.plan.passes {
+        pass_seconds.insert(
+            p.name().to_string(),
+            serde_json::json!(eng.pass_time[p.index()].as_secs_f64()),
+        );
+    }
+    let summary = serde_json::json!({
+        "scene": scene.name,
+        "file": scene.file,
+        "seed": scene.seed,
+        "numeric": N::NAME,
+        "steps": steps,
+        "dt": scene.dt.d.to_string(),
+        "final_hash": hex(final_hash),
+        "kaen_version": env!("CARGO_PKG_VERSION"),
+        "saturations": eng.saturations,
+        "threads": rayon::current_num_threads(),
+        "particles_final": eng.world.particles.len(),
+        "vortices_final": eng.world.vortices.len(),
+        "particle_births": series.particle_births,
+        "vortex_births": series.birth_radii.len(),
+        "fitted_size_exponent": fitted,
+        "passes": eng.plan.passes.iter().map(|(p, _)| p.name()).collect::<Vec<_>>(),
+        "not_run": Pass::ALL.iter().filter(|p| !eng.plan.has(**p)).map(|p| p.name()).collect::<Vec<_>>(),
+        "pass_seconds": pass_seconds,
+        "wall_seconds": wall,
+    });
+    let sum_path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary).map_err(io(&sum_path))?;
+    std::fs::write(&sum_path, text + "\n").map_err(io(&sum_path))?;
+    Ok(RunResult {
+        final_hash,
+        saturations: eng.saturations,
+        summary,
+    })
+}
+
+mod figures;

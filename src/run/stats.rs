@@ -1,0 +1,139 @@
+//! Per-step statistics: the rows of `stats.csv` and `radius.csv`.
+
+use crate::hash::hex;
+use crate::num::Real;
+use crate::scene::Kind;
+use crate::state::World;
+use crate::step::StepReport;
+
+pub const STATS_HEADER: [&str; 14] = [
+    "step",
+    "time",
+    "vortices",
+    "vortex_births",
+    "vortex_deaths",
+    "flame",
+    "smoke",
+    "particle_births",
+    "particle_deaths",
+    "temp_min",
+    "temp_mean",
+    "temp_max",
+    "saturations",
+    "hash",
+];
+
+pub const RADIUS_HEADER: [&str; 5] = ["step", "r_lo", "r_hi", "alive", "born"];
+
+/// One row of `stats.csv`. Temperatures are over all live particles (0 when there are none).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StatsRow {
+    pub step: u64,
+    pub time: f64,
+    pub vortices: usize,
+    pub report: StepReport,
+    pub flame: usize,
+    pub smoke: usize,
+    pub temp_min: f64,
+    pub temp_mean: f64,
+    pub temp_max: f64,
+    pub hash: u64,
+}
+
+impl StatsRow {
+    pub fn of<N: Real>(w: &World<N>, dt: N, report: StepReport) -> StatsRow {
+        let ps = &w.particles;
+        let flame = ps.kind.iter().filter(|k| **k == Kind::Flame).count();
+        let (mut lo, mut hi) = (N::MAX, N::MAX.neg());
+        let mut acc = N::ACC_ZERO;
+        for &t in &ps.temp {
+            lo = lo.min(t);
+            hi = hi.max(t);
+            acc = N::acc_add(acc, t);
+        }
+        let n = ps.len();
+        // The mean is output only: the exact sum is saturated once and divided in f64.
+        let (temp_min, temp_mean, temp_max) = if n == 0 {
+            (0.0, 0.0, 0.0)
+        } else {
+            (lo.to_f64(), N::acc_finish(acc).to_f64() / n as f64, hi.to_f64())
+        };
+        StatsRow {
+            step: w.step,
+            time: dt.to_f64() * w.step as f64,
+            vortices: w.vortices.len(),
+            report,
+            flame,
+            smoke: n - flame,
+            temp_min,
+            temp_mean,
+            temp_max,
+            hash: w.hash(),
+        }
+    }
+
+    pub fn record(&self) -> Vec<String> {
+        let r = &self.report;
+        vec![
+            self.step.to_string(),
+            fmt(self.time),
+            self.vortices.to_string(),
+            r.vortex_births.to_string(),
+            r.vortex_deaths.to_string(),
+            self.flame.to_string(),
+            self.smoke.to_string(),
+            r.particle_births.to_string(),
+            r.particle_deaths.to_string(),
+            fmt(self.temp_min),
+            fmt(self.temp_mean),
+            fmt(self.temp_max),
+            r.saturations.to_string(),
+            hex(self.hash),
+        ]
+    }
+}
+
+/// Numbers in CSV: shortest round-trip form.
+pub fn fmt(v: f64) -> String {
+    format!("{v}")
+}
+
+/// Which bin of `edges` a radius falls in (bins are [lo, hi), the last one closed).
+pub fn bin_of<N: Real>(edges: &[N], r: N) -> Option<usize> {
+    let n = edges.len().checked_sub(1)?;
+    if r < edges[0] || r > edges[n] {
+        return None;
+    }
+    Some(edges.partition_point(|e| *e <= r).saturating_sub(1).min(n - 1))
+}
+
+/// Live and newborn vortices per radius bin (newborns have age 0 after the step).
+pub fn radius_counts<N: Real>(w: &World<N>, edges: &[N], alive: &mut [u64], born: &mut [u64]) {
+    alive.iter_mut().for_each(|a| *a = 0);
+    born.iter_mut().for_each(|b| *b = 0);
+    let v = &w.vortices;
+    for i in 0..v.len() {
+        if let Some(b) = bin_of(edges, v.radius[i]) {
+            alive[b] += 1;
+            if v.age[i] == 0 {
+                born[b] += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::I16F16;
+
+    #[test]
+    fn bins_are_half_open_and_last_closed() {
+        let e: Vec<I16F16> = [1, 2, 4].iter().map(|&v| I16F16::from_int(v)).collect();
+        assert_eq!(bin_of(&e, I16F16::from_int(1)), Some(0));
+        assert_eq!(bin_of(&e, I16F16::from_int(2)), Some(1));
+        assert_eq!(bin_of(&e, I16F16::from_int(4)), Some(1));
+        assert_eq!(bin_of(&e, I16F16::from_int(5)), None);
+        assert_eq!(bin_of(&e, I16F16::ZERO), None);
+    }
+}
