@@ -1,7 +1,9 @@
 //! The run's figures: counts and temperatures over time, births per radius against eq. (2),
 //! the temperature histogram, and traced vortices and particles against their closed forms.
 
-use super::plots::{draw, Bars, Chart, Series as Line};
+use super::plots::{draw, draw_snapshot, Bars, Chart, Series as Line, Snapshot};
+use crate::scene::params::Shape;
+use crate::scene::Kind;
 use super::radius_law;
 use super::stats::StatsRow;
 use super::traces::Traces;
@@ -210,6 +212,51 @@ pub fn draw_all<N: Real>(
             )?;
         }
     }
+    let w = &eng.world;
+    let snap = Snapshot {
+        width: p.width.to_f64(),
+        height: p.height.to_f64(),
+        particles: (0..w.particles.len())
+            .map(|i| {
+                (
+                    w.particles.x[i].to_f64(),
+                    w.particles.y[i].to_f64(),
+                    w.particles.kind[i] == Kind::Smoke,
+                )
+            })
+            .collect(),
+        vortices: (0..w.vortices.len())
+            .map(|i| {
+                let v = &w.vortices;
+                (v.x[i].to_f64(), v.y[i].to_f64(), v.radius[i].to_f64(), v.sign[i])
+            })
+            .collect(),
+        outlines: p
+            .obstacles
+            .iter()
+            .map(|o| match *o {
+                Shape::Box { x0, y0, x1, y1 } => {
+                    let (a, b, c, d) = (x0.to_f64(), y0.to_f64(), x1.to_f64(), y1.to_f64());
+                    vec![(a, b), (c, b), (c, d), (a, d), (a, b)]
+                }
+                Shape::Circle { x, y, r, .. } => {
+                    let (x, y, r) = (x.to_f64(), y.to_f64(), r.to_f64());
+                    (0..=64)
+                        .map(|k| {
+                            let a = k as f64 / 64.0 * std::f64::consts::TAU;
+                            (x + r * a.cos(), y + r * a.sin())
+                        })
+                        .collect()
+                }
+            })
+            .collect(),
+    };
+    draw_snapshot(
+        &dir.join("snapshot.png"),
+        &format!("{}: step {} (particles, vortices as circles of radius R)", p.name, w.step),
+        &snap,
+    )?;
+
     let alpha = p.p.alpha.to_f64();
     for (id, tr) in &traces.particles {
         let sim: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, q.1)).collect();

@@ -203,3 +203,69 @@ pub fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), String> 
     wr.write_image_data(rgb).map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// A scatter of the final state: particles as dots (by kind), vortices as circles of their
+/// radius (as the paper's figure 1), obstacles outlined. Domain coordinates, y up.
+pub struct Snapshot {
+    pub width: f64,
+    pub height: f64,
+    /// (x, y, is_smoke)
+    pub particles: Vec<(f64, f64, bool)>,
+    /// (x, y, radius, sign)
+    pub vortices: Vec<(f64, f64, f64, i8)>,
+    /// Polylines of obstacle outlines.
+    pub outlines: Vec<Vec<(f64, f64)>>,
+}
+
+pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), String> {
+    register_font();
+    let side = 640u32;
+    let (w, h) = if s.width >= s.height {
+        (side, ((side as f64 * s.height / s.width) as u32).max(200) + 60)
+    } else {
+        (((side as f64 * s.width / s.height) as u32).max(200) + 60, side)
+    };
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(0.0..s.width, 0.0..s.height)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for o in &s.outlines {
+            chart
+                .draw_series(std::iter::once(PathElement::new(o.clone(), COLORS[5].stroke_width(2))))
+                .map_err(|e| e.to_string())?;
+        }
+        for &(x, y, r, sign) in &s.vortices {
+            let col = if sign > 0 { COLORS[1] } else { COLORS[2] };
+            let pts: Vec<(f64, f64)> = (0..=48)
+                .map(|k| {
+                    let a = k as f64 / 48.0 * std::f64::consts::TAU;
+                    (x + r * a.cos(), y + r * a.sin())
+                })
+                .collect();
+            chart
+                .draw_series(std::iter::once(PathElement::new(pts, col.mix(0.5))))
+                .map_err(|e| e.to_string())?;
+        }
+        chart
+            .draw_series(s.particles.iter().map(|&(x, y, smoke)| {
+                let col = if smoke { RGBColor(110, 110, 110) } else { COLORS[0] };
+                Circle::new((x, y), 1, col.filled())
+            }))
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    write_png(path, w, h, &buf)
+}

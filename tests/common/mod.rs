@@ -1,0 +1,50 @@
+#![allow(dead_code)]
+//! Helpers shared by the integration tests.
+
+use kaen::num::Real;
+use kaen::scene::params::Params;
+use kaen::scene::{self, Scene};
+use kaen::step::{Engine, Plan};
+
+pub fn scene(src: &str) -> Scene {
+    scene::load_str("test.toml", src).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn params<N: Real>(src: &str) -> Params<N> {
+    Params::<N>::from_scene(&scene(src)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn engine<N: Real>(src: &str) -> Engine<N> {
+    Engine::new(params::<N>(src))
+}
+
+pub fn engine_all_passes<N: Real>(src: &str) -> Engine<N> {
+    let p = params::<N>(src);
+    let plan = Plan::everything(&p);
+    Engine::with_plan(p, plan)
+}
+
+/// Runs `steps` steps and returns the hash after each.
+pub fn hashes<N: Real>(e: &mut Engine<N>, steps: u64) -> Vec<u64> {
+    (0..steps)
+        .map(|_| {
+            e.step();
+            e.world.hash()
+        })
+        .collect()
+}
+
+/// The minimal scene header: domain, dt, steps.
+pub fn header(steps: u64) -> String {
+    format!("steps = {steps}\ndt = 0.02\nseed = 1\n[domain]\nwidth = 4.0\nheight = 4.0\n")
+}
+
+pub fn experiment(name: &str) -> String {
+    let path = format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+pub fn experiment_scene(name: &str) -> Scene {
+    let path = format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    scene::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
