@@ -73,7 +73,7 @@ macro_rules! impl_fixed {
                         if o.to_bits() > 0 {
                             <$T>::MAX
                         } else {
-                            <$T>::MIN
+                            neg_max()
                         }
                     }
                 }
@@ -88,7 +88,7 @@ macro_rules! impl_fixed {
                         if o.to_bits() < 0 {
                             <$T>::MAX
                         } else {
-                            <$T>::MIN
+                            neg_max()
                         }
                     }
                 }
@@ -108,7 +108,7 @@ macro_rules! impl_fixed {
                         return Self::ZERO;
                     }
                     sat::hit();
-                    return if a > 0 { <$T>::MAX } else { <$T>::MIN };
+                    return if a > 0 { <$T>::MAX } else { neg_max() };
                 }
                 let n = (a as $W).abs() << $F;
                 let d = (b as $W).abs();
@@ -189,7 +189,7 @@ macro_rules! impl_fixed {
                     Some(l) => sat_from_i128(round_shr_i128(l, 62 - $F)),
                     None => {
                         sat::hit();
-                        <$T>::MIN
+                        neg_max()
                     }
                 }
             }
@@ -211,7 +211,7 @@ macro_rules! impl_fixed {
                     None => {
                         sat::hit();
                         if k < 0 {
-                            <$T>::MIN
+                            neg_max()
                         } else {
                             <$T>::MAX
                         }
@@ -260,9 +260,15 @@ macro_rules! impl_fixed {
     };
 }
 
-/// Saturating narrowing from a wide intermediate, counted.
+/// Saturating narrowing from a wide intermediate, counted. Saturation is symmetric: to MAX
+/// or to -MAX (never MIN, whose negation does not exist), so `neg` never overflows on a
+/// saturated value and saturated results keep the sign symmetry of `mul` and `div`.
 macro_rules! narrow_fns {
     ($T:ty, $R:ty, $W:ty) => {
+        #[inline]
+        fn neg_max() -> $T {
+            <$T>::from_bits(-<$R>::MAX)
+        }
         #[inline]
         fn sat_from_wide(v: $W) -> $T {
             match <$R>::try_from(v) {
@@ -272,7 +278,7 @@ macro_rules! narrow_fns {
                     if v > 0 {
                         <$T>::MAX
                     } else {
-                        <$T>::MIN
+                        neg_max()
                     }
                 }
             }
@@ -287,7 +293,7 @@ macro_rules! narrow_fns {
                     if v > 0 {
                         <$T>::MAX
                     } else {
-                        <$T>::MIN
+                        neg_max()
                     }
                 }
             }

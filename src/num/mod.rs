@@ -96,7 +96,7 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn exp_neg(self) -> Self;
     /// exp(x), saturating.
     fn exp(self) -> Self;
-    /// ln(x) for x > 0 (saturates to -MAX for x <= 0).
+    /// ln(x) for x > 0 (saturates to -MAX for x <= 0, counted).
     fn ln(self) -> Self;
     /// x^p for x > 0.
     fn powf(self, p: Self) -> Self {
