@@ -40,7 +40,9 @@ impl<N: Real> Grid<N> {
     /// Sizes the cells for interactions up to `range` over a width x height domain.
     pub fn configure(&mut self, range: N, width: N, height: N) {
         // A margin of 1/64 keeps rounding of x * (1/cell) from splitting a pair in range.
-        let mut cell = range.add(range.mul_ratio(1, 64)).add(N::EPS.mul_ratio(8, 1));
+        let mut cell = range
+            .add(range.mul_ratio(1, 64))
+            .add(N::EPS.mul_ratio(8, 1));
         loop {
             let nx = width.div(cell).floor_i64() + 1;
             let ny = height.div(cell).floor_i64() + 1;

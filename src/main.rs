@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "kaen", version, about = "Deterministic fixed-point flames and smoke from particles and a vortex field")]
+#[command(
+    name = "kaen",
+    version,
+    about = "Deterministic fixed-point flames and smoke from particles and a vortex field"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -68,7 +72,11 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
     })?;
     if let Some(n) = c.steps {
         if n == 0 || n > scene::MAX_STEPS as u64 {
-            return Err(cli_error(&c.scene, "steps", &format!("{n} must lie in [1, {}]", scene::MAX_STEPS)));
+            return Err(cli_error(
+                &c.scene,
+                "steps",
+                &format!("{n} must lie in [1, {}]", scene::MAX_STEPS),
+            ));
         }
         sc.steps = n;
     }
@@ -77,7 +85,11 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
     }
     if let Some(f) = &c.numeric {
         sc.numeric = Numeric::parse(f).ok_or_else(|| {
-            cli_error(&c.scene, "numeric", &format!("unknown number format `{f}` (one of I16F16, I32F32, I24F8, I48F16, f64)"))
+            cli_error(
+                &c.scene,
+                "numeric",
+                &format!("unknown number format `{f}` (one of I16F16, I32F32, I24F8, I48F16, f64)"),
+            )
         })?;
     }
     if let Some(t) = c.threads {
@@ -85,7 +97,9 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
             return Err(cli_error(&c.scene, "threads", "must lie in [1, 1024]"));
         }
         // The global pool can be built once per process; the CLI builds it here first.
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(t).build_global();
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
     }
     Ok(sc)
 }
@@ -93,7 +107,12 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Run { common, out, explain, quiet } => {
+        Cmd::Run {
+            common,
+            out,
+            explain,
+            quiet,
+        } => {
             let sc = match load(&common) {
                 Ok(s) => s,
                 Err(code) => return code,
@@ -111,7 +130,10 @@ fn main() -> ExitCode {
                 };
             }
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
-            let opts = RunOpts { out: out.clone(), progress: !quiet };
+            let opts = RunOpts {
+                out: out.clone(),
+                progress: !quiet,
+            };
             match run::run(&sc, &opts) {
                 Ok(r) => {
                     println!(

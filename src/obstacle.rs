@@ -17,7 +17,9 @@ use crate::scene::params::Shape;
 pub fn inside<N: Real>(s: &Shape<N>, x: N, y: N) -> bool {
     match *s {
         Shape::Box { x0, y0, x1, y1 } => x > x0 && x < x1 && y > y0 && y < y1,
-        Shape::Circle { x: cx, y: cy, r2, .. } => {
+        Shape::Circle {
+            x: cx, y: cy, r2, ..
+        } => {
             let dx = x.sub(cx);
             let dy = y.sub(cy);
             dx.mul(dx).add(dy.mul(dy)) < r2
@@ -50,7 +52,9 @@ fn normal_depth<N: Real>(s: &Shape<N>, x: N, y: N) -> (N, N, N) {
             }
             (best.1, best.2, best.0)
         }
-        Shape::Circle { x: cx, y: cy, r, .. } => {
+        Shape::Circle {
+            x: cx, y: cy, r, ..
+        } => {
             let dx = x.sub(cx);
             let dy = y.sub(cy);
             let d = dx.mul(dx).add(dy.mul(dy)).sqrt();

@@ -17,7 +17,8 @@ fn scenes() -> Vec<String> {
         .unwrap()
         .filter_map(|e| {
             let p = e.ok()?.path();
-            (p.extension()? == "toml").then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
+            (p.extension()? == "toml")
+                .then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
         })
         .collect();
     names.sort();
@@ -32,7 +33,10 @@ fn golden_scene(name: &str, numeric: Numeric) -> Scene {
 }
 
 fn hash_at(sc: &Scene, threads: usize) -> u64 {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| hash_only(sc).unwrap())
 }
 
@@ -50,7 +54,12 @@ fn golden_hashes_of_every_experiment() {
         }
         for f in formats {
             let sc = golden_scene(&name, f);
-            lines.push(format!("{name} {} {} {:016x}", sc.steps, f.name(), hash_at(&sc, 2)));
+            lines.push(format!(
+                "{name} {} {} {:016x}",
+                sc.steps,
+                f.name(),
+                hash_at(&sc, 2)
+            ));
         }
     }
     let got = lines.join("\n") + "\n";
@@ -58,8 +67,18 @@ fn golden_hashes_of_every_experiment() {
         std::fs::write(GOLDEN_FILE, &got).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(GOLDEN_FILE).expect("data/golden/hashes.txt (bless with KAEN_BLESS=1)");
-    assert_eq!(got, want, "golden hashes differ (profile: {})", if cfg!(debug_assertions) { "debug" } else { "release" });
+    let want = std::fs::read_to_string(GOLDEN_FILE)
+        .expect("data/golden/hashes.txt (bless with KAEN_BLESS=1)");
+    assert_eq!(
+        got,
+        want,
+        "golden hashes differ (profile: {})",
+        if cfg!(debug_assertions) {
+            "debug"
+        } else {
+            "release"
+        }
+    );
 }
 
 #[test]
@@ -77,7 +96,10 @@ fn repeated_runs_agree_and_thread_counts_agree() {
 fn every_step_agrees_across_thread_counts() {
     let src = experiment("campfire");
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let mut e = engine::<kaen::num::I16F16>(&src);
             hashes(&mut e, 60)

@@ -28,13 +28,25 @@ fn rankine_profile<N: Real>(tol: f64) {
     let (r_core, v_r) = (0.5, 0.8);
     for r in [0.0, 0.1, 0.25, 0.49, 0.5, 0.51, 1.0, 1.7] {
         for (ux, uy) in [(1.0, 0.0), (0.0, 1.0), (-0.6, 0.8)] {
-            let px = N::from_decimal(kaen::num::Decimal::parse(&format!("{:.6}", cx + r * ux)).unwrap()).unwrap();
-            let py = N::from_decimal(kaen::num::Decimal::parse(&format!("{:.6}", cy + r * uy)).unwrap()).unwrap();
+            let px =
+                N::from_decimal(kaen::num::Decimal::parse(&format!("{:.6}", cx + r * ux)).unwrap())
+                    .unwrap();
+            let py =
+                N::from_decimal(kaen::num::Decimal::parse(&format!("{:.6}", cy + r * uy)).unwrap())
+                    .unwrap();
             let (vx, vy) = view.velocity_at(px, py, None);
             let (dx, dy) = (px.to_f64() - cx, py.to_f64() - cy);
             let rr = (dx * dx + dy * dy).sqrt();
-            let speed = if rr <= r_core { v_r * rr / r_core } else { v_r * r_core / rr };
-            let (wx, wy) = if rr == 0.0 { (0.0, 0.0) } else { (-dy / rr * speed, dx / rr * speed) };
+            let speed = if rr <= r_core {
+                v_r * rr / r_core
+            } else {
+                v_r * r_core / rr
+            };
+            let (wx, wy) = if rr == 0.0 {
+                (0.0, 0.0)
+            } else {
+                (-dy / rr * speed, dx / rr * speed)
+            };
             assert!(
                 (vx.to_f64() - wx).abs() < tol && (vy.to_f64() - wy).abs() < tol,
                 "{} r={r}: got ({}, {}) want ({wx}, {wy})",
@@ -48,7 +60,13 @@ fn rankine_profile<N: Real>(tol: f64) {
         }
     }
     // At r = R exactly both branches give v_R.
-    let (vx, vy) = rankine(N::ratio(1, 2), N::ZERO, N::ratio(1, 4), N::ratio(8, 5), N::ratio(2, 5));
+    let (vx, vy) = rankine(
+        N::ratio(1, 2),
+        N::ZERO,
+        N::ratio(1, 4),
+        N::ratio(8, 5),
+        N::ratio(2, 5),
+    );
     assert!((vx.to_f64()).abs() < tol && (vy.to_f64() - 0.8).abs() < tol);
     // Clockwise flips the direction.
     let mut e2 = engine::<N>(&one_vortex("v_r = 0.8\nsign = -1"));
@@ -130,7 +148,10 @@ fn decay<N: Real>() {
         assert_eq!(v.phase[0], Phase::Decaying);
         let (r, vr) = (v.radius[0], v.v_r[0]);
         let bound = r.to_f64() * N::EPS.to_f64() / 2.0 + N::EPS.to_f64() + 1e-12;
-        assert!((vr.to_f64() * r.to_f64() - gamma.to_f64()).abs() <= bound, "v_R R drifted");
+        assert!(
+            (vr.to_f64() * r.to_f64() - gamma.to_f64()).abs() <= bound,
+            "v_R R drifted"
+        );
         e.step();
         if let Some(&r_new) = e.world.vortices.radius.first() {
             // R(t+dt) = R(t) + v_s dt: exact in fixed point, to rounding in f64.
@@ -146,7 +167,11 @@ fn decay<N: Real>() {
     }
     // Death when v_R < death speed: gamma / R < 0.05 after R > 0.9 * 0.5 / 0.05 = 9.
     let r_death = gamma.to_f64() / 0.05;
-    assert!((r_last.to_f64() - r_death).abs() <= step.to_f64() + 1e-3, "{} vs {r_death}", r_last.to_f64());
+    assert!(
+        (r_last.to_f64() - r_death).abs() <= step.to_f64() + 1e-3,
+        "{} vs {r_death}",
+        r_last.to_f64()
+    );
 }
 
 #[test]
@@ -173,7 +198,9 @@ fn radius_law_fit<N: Real>() {
         let params = params::<N>(&src);
         let r = params.random.as_ref().unwrap();
         let mut rng = Stream::new(99, 1);
-        let radii: Vec<f64> = (0..10_000).map(|_| sample_radius(r, rng.unit()).to_f64()).collect();
+        let radii: Vec<f64> = (0..10_000)
+            .map(|_| sample_radius(r, rng.unit()).to_f64())
+            .collect();
         let edges: Vec<f64> = params.radius_edges.iter().map(|e| e.to_f64()).collect();
         let (chi, dof) = radius_law::chi_square(&radii, pn, &edges);
         // 99.9th percentile of chi-square with 11 dof is 31.3.
@@ -260,7 +287,14 @@ fn two_particles<N: Real>() {
     e.step();
     let ps = &e.world.particles;
     assert_eq!(ps.len(), 2);
-    let s = brute_force(ps, &e.params.p, Wanted { heat: false, force: true });
+    let s = brute_force(
+        ps,
+        &e.params.p,
+        Wanted {
+            heat: false,
+            force: true,
+        },
+    );
     assert_eq!(s.fx[0], s.fx[1].neg());
     assert_eq!(s.fy[0], s.fy[1].neg());
     // Attraction: particle 0 is pulled towards particle 1 (up and right).
@@ -306,8 +340,18 @@ fn rising<N: Real>() {
         let ps = &e.world.particles;
         let i = ps.id.iter().position(|&id| id == 0).unwrap();
         assert_eq!(ps.x[i], N::from_int(2), "no sideways drift");
-        assert!((ps.y[i].to_f64() - y).abs() < 1e-3, "{} y {} vs {y}", N::NAME, ps.y[i].to_f64());
-        assert!((ps.vy[i].to_f64() - v).abs() < 1e-3, "{} vy {} vs {v}", N::NAME, ps.vy[i].to_f64());
+        assert!(
+            (ps.y[i].to_f64() - y).abs() < 1e-3,
+            "{} y {} vs {y}",
+            N::NAME,
+            ps.y[i].to_f64()
+        );
+        assert!(
+            (ps.vy[i].to_f64() - v).abs() < 1e-3,
+            "{} vy {} vs {v}",
+            N::NAME,
+            ps.vy[i].to_f64()
+        );
     }
 }
 

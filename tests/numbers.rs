@@ -5,7 +5,9 @@ use kaen::num::{sat, Decimal, Real, I16F16, I24F8, I32F32, I48F16};
 
 /// Walks the whole non-negative range of a format in `n` steps (plus the small end densely).
 fn samples<N: Real>(hi: f64, n: i64) -> Vec<N> {
-    let mut v: Vec<N> = (0..=n).map(|k| ratio_of::<N>(hi * k as f64 / n as f64)).collect();
+    let mut v: Vec<N> = (0..=n)
+        .map(|k| ratio_of::<N>(hi * k as f64 / n as f64))
+        .collect();
     for k in 0..2000 {
         v.push(N::EPS.mul_ratio(k, 1));
     }
@@ -25,7 +27,12 @@ fn exp_neg_bound<N: Real>(ulps: f64) {
     for x in samples::<N>(max, 200_000) {
         let got = x.exp_neg().to_f64();
         let want = (-x.to_f64()).exp();
-        assert!((got - want).abs() <= ulps * ulp::<N>(), "{} exp(-{}) = {got}, want {want}", N::NAME, x.to_f64());
+        assert!(
+            (got - want).abs() <= ulps * ulp::<N>(),
+            "{} exp(-{}) = {got}, want {want}",
+            N::NAME,
+            x.to_f64()
+        );
     }
     // The whole input range: beyond 64 it is exactly 0; the largest input too.
     assert_eq!(N::MAX.exp_neg(), N::ZERO);
@@ -42,10 +49,18 @@ fn exp_neg_error_bounds() {
 
 fn sqrt_bound<N: Real>() {
     let max = N::MAX.to_f64();
-    for x in samples::<N>(max.min(1e6), 100_000).into_iter().chain([N::MAX]) {
+    for x in samples::<N>(max.min(1e6), 100_000)
+        .into_iter()
+        .chain([N::MAX])
+    {
         let got = x.sqrt().to_f64();
         let want = x.to_f64().sqrt();
-        assert!((got - want).abs() <= 0.5 * ulp::<N>() + 1e-9 * want, "{} sqrt({}) = {got}, want {want}", N::NAME, x.to_f64());
+        assert!(
+            (got - want).abs() <= 0.5 * ulp::<N>() + 1e-9 * want,
+            "{} sqrt({}) = {got}, want {want}",
+            N::NAME,
+            x.to_f64()
+        );
     }
     assert_eq!(N::ONE.neg().sqrt(), N::ZERO);
 }
@@ -66,7 +81,12 @@ fn ln_exp_bound<N: Real>(ln_ulps: f64) {
         }
         let got = x.ln().to_f64();
         let want = x.to_f64().ln();
-        assert!((got - want).abs() <= ln_ulps * ulp::<N>(), "{} ln({}) = {got}, want {want}", N::NAME, x.to_f64());
+        assert!(
+            (got - want).abs() <= ln_ulps * ulp::<N>(),
+            "{} ln({}) = {got}, want {want}",
+            N::NAME,
+            x.to_f64()
+        );
     }
     // exp over [-20, ln(MAX)): relative error 2^-40 plus half an ulp.
     let top = max.ln().min(30.0);
@@ -75,7 +95,12 @@ fn ln_exp_bound<N: Real>(ln_ulps: f64) {
         let x = ratio_of::<N>(y);
         let got = x.exp().to_f64();
         let want = x.to_f64().exp();
-        assert!((got - want).abs() <= 0.5 * ulp::<N>() + want * 1e-12 + 1e-300, "{} exp({}) = {got}, want {want}", N::NAME, x.to_f64());
+        assert!(
+            (got - want).abs() <= 0.5 * ulp::<N>() + want * 1e-12 + 1e-300,
+            "{} exp({}) = {got}, want {want}",
+            N::NAME,
+            x.to_f64()
+        );
     }
     let before = sat::total();
     assert_eq!(ratio_of::<N>(max.ln() + 1.0).exp(), N::MAX);
@@ -150,13 +175,25 @@ fn saturations_are_counted_not_wrapped() {
 
 #[test]
 fn reductions_are_exact_and_order_free() {
-    let xs: Vec<I16F16> = (0..1000).map(|k| I16F16::ratio(k * 7919 % 1000 - 500, 37)).collect();
-    let fwd = xs.iter().fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x));
-    let rev = xs.iter().rev().fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x));
+    let xs: Vec<I16F16> = (0..1000)
+        .map(|k| I16F16::ratio(k * 7919 % 1000 - 500, 37))
+        .collect();
+    let fwd = xs
+        .iter()
+        .fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x));
+    let rev = xs
+        .iter()
+        .rev()
+        .fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x));
     assert_eq!(fwd, rev);
     // Intermediate sums beyond the format's range do not saturate: only the result does.
     let big = [I16F16::MAX, I16F16::MAX, I16F16::MIN, I16F16::MIN];
-    let (s, n) = sat::measure(|| I16F16::acc_finish(big.iter().fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x))));
+    let (s, n) = sat::measure(|| {
+        I16F16::acc_finish(
+            big.iter()
+                .fold(I16F16::ACC_ZERO, |a, &x| I16F16::acc_add(a, x)),
+        )
+    });
     assert_eq!(n, 0);
     assert_eq!(s, I16F16::EPS.mul_ratio(-2, 1));
 }

@@ -169,10 +169,28 @@ mod tests {
     fn parses_toml_number_forms() {
         let d = |s| Decimal::parse(s).unwrap();
         assert_eq!(d("0.1"), Decimal { mant: 1, scale: 1 });
-        assert_eq!(d("-2.50"), Decimal { mant: -250, scale: 2 });
+        assert_eq!(
+            d("-2.50"),
+            Decimal {
+                mant: -250,
+                scale: 2
+            }
+        );
         assert_eq!(d("1e-3"), Decimal { mant: 1, scale: 3 });
-        assert_eq!(d("1_000"), Decimal { mant: 1000, scale: 0 });
-        assert_eq!(d("+3.5E2"), Decimal { mant: 350, scale: 0 });
+        assert_eq!(
+            d("1_000"),
+            Decimal {
+                mant: 1000,
+                scale: 0
+            }
+        );
+        assert_eq!(
+            d("+3.5E2"),
+            Decimal {
+                mant: 350,
+                scale: 0
+            }
+        );
         assert_eq!(format!("{}", d("-0.05")), "-0.05");
         for bad in ["inf", "nan", "-inf", "0x10", "", "1.", ".5", "1e", "--1"] {
             assert!(Decimal::parse(bad).is_none(), "{bad}");
@@ -190,11 +208,15 @@ mod tests {
             Some(1)
         );
         assert_eq!(
-            Decimal::parse("1.0").unwrap().div_round(Decimal::parse("0.3").unwrap()),
+            Decimal::parse("1.0")
+                .unwrap()
+                .div_round(Decimal::parse("0.3").unwrap()),
             Some(3)
         );
         assert_eq!(
-            Decimal::parse("0.5").unwrap().div_round(Decimal::parse("0.02").unwrap()),
+            Decimal::parse("0.5")
+                .unwrap()
+                .div_round(Decimal::parse("0.02").unwrap()),
             Some(25)
         );
     }

@@ -198,8 +198,8 @@ macro_rules! impl_fixed {
             fn norm2_mul(dx: Self, dy: Self, k: Self) -> Self {
                 let (a, b) = (dx.to_bits() as i128, dy.to_bits() as i128);
                 let n2 = a * a + b * b; // 2F fractional bits, exact
-                // n2 * k has 3F fractional bits; n2 < 2^127 only while n2 < 2^(127-bits(k)),
-                // so split n2 to keep the product in range.
+                                        // n2 * k has 3F fractional bits; n2 < 2^127 only while n2 < 2^(127-bits(k)),
+                                        // so split n2 to keep the product in range.
                 let k = k.to_bits() as i128;
                 let hi = n2 >> $F;
                 let lo = n2 & ((1i128 << $F) - 1);
@@ -256,7 +256,6 @@ macro_rules! impl_fixed {
                 self.to_bits() as f64 / (1u64 << $F) as f64
             }
         }
-
     };
 }
 
@@ -304,20 +303,56 @@ macro_rules! narrow_fns {
 mod i16f16 {
     use super::*;
     narrow_fns!(I16F16, i32, i64);
-    impl_fixed!(I16F16, "I16F16", i32, i64, u64, 16, fast_exp = true, narrow = true);
+    impl_fixed!(
+        I16F16,
+        "I16F16",
+        i32,
+        i64,
+        u64,
+        16,
+        fast_exp = true,
+        narrow = true
+    );
 }
 mod i32f32 {
     use super::*;
     narrow_fns!(I32F32, i64, i128);
-    impl_fixed!(I32F32, "I32F32", i64, i128, u128, 32, fast_exp = false, narrow = false);
+    impl_fixed!(
+        I32F32,
+        "I32F32",
+        i64,
+        i128,
+        u128,
+        32,
+        fast_exp = false,
+        narrow = false
+    );
 }
 mod i24f8 {
     use super::*;
     narrow_fns!(I24F8, i32, i64);
-    impl_fixed!(I24F8, "I24F8", i32, i64, u64, 8, fast_exp = true, narrow = true);
+    impl_fixed!(
+        I24F8,
+        "I24F8",
+        i32,
+        i64,
+        u64,
+        8,
+        fast_exp = true,
+        narrow = true
+    );
 }
 mod i48f16 {
     use super::*;
     narrow_fns!(I48F16, i64, i128);
-    impl_fixed!(I48F16, "I48F16", i64, i128, u128, 16, fast_exp = true, narrow = false);
+    impl_fixed!(
+        I48F16,
+        "I48F16",
+        i64,
+        i128,
+        u128,
+        16,
+        fast_exp = true,
+        narrow = false
+    );
 }

@@ -88,7 +88,7 @@ fn round_shr_i64(v: i64, s: u32) -> i64 {
 pub fn exp_q62(y: i128) -> Option<i128> {
     let k = y.div_euclid(LN2_Q62);
     let r = y - k * LN2_Q62; // in [0, ln 2)
-    // Horner over 1/n!, n = 16 down to 0: truncation error r^17/17! < 2^-62.
+                             // Horner over 1/n!, n = 16 down to 0: truncation error r^17/17! < 2^-62.
     let mut p = INV_FACT_Q62[16];
     let mut n = 16;
     while n > 0 {
@@ -173,7 +173,10 @@ mod tests {
             let x = i * 1789; // covers [0, ~330) in Q30 steps
             let got = exp_neg_q30(x) as f64 / Q30_ONE as f64;
             let want = (-(x as f64) / Q30_ONE as f64).exp();
-            assert!((got - want).abs() < 2.0f64.powi(-29), "x={x} got={got} want={want}");
+            assert!(
+                (got - want).abs() < 2.0f64.powi(-29),
+                "x={x} got={got} want={want}"
+            );
         }
     }
 

@@ -36,10 +36,7 @@ pub fn emit<N: Real>(w: &mut World<N>, p: &Params<N>) -> u32 {
                         ),
                         None => (N::ZERO, N::ZERO),
                     };
-                    (
-                        rng.range(x0, x1).add(dx),
-                        rng.range(y0, y1).add(dy),
-                    )
+                    (rng.range(x0, x1).add(dx), rng.range(y0, y1).add(dy))
                 }
             };
             let id = w.next_particle_id;

@@ -55,7 +55,10 @@ mod tests {
             assert_eq!(g(N::ZERO), N::ONE);
             let half = range.mul_ratio(1, 2);
             let g_half = g(half).to_f64();
-            assert!((g_half - closed(half.to_f64(), range.to_f64())).abs() < tol, "{g_half}");
+            assert!(
+                (g_half - closed(half.to_f64(), range.to_f64())).abs() < tol,
+                "{g_half}"
+            );
             if num == 2 * den {
                 assert!((g_half - 0.75 * (-1.0f64).exp()).abs() < tol, "{g_half}");
             }
@@ -66,7 +69,11 @@ mod tests {
                 // Diagonal offsets too: s must not depend on the direction beyond rounding.
                 let dd = d.mul_ratio(5, 7).mul(N::ratio(99, 70));
                 for got in [g(d), bell(scaled_dist2(dd, dd, inv))] {
-                    let dist = if got == g(d) { d.to_f64() } else { dd.to_f64() * 2f64.sqrt() };
+                    let dist = if got == g(d) {
+                        d.to_f64()
+                    } else {
+                        dd.to_f64() * 2f64.sqrt()
+                    };
                     let want = closed(dist, range.to_f64());
                     assert!(
                         (got.to_f64() - want).abs() < tol,

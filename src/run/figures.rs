@@ -2,12 +2,12 @@
 //! the temperature histogram, and traced vortices and particles against their closed forms.
 
 use super::plots::{draw, draw_snapshot, Bars, Chart, Series as Line, Snapshot};
-use crate::scene::params::Shape;
-use crate::scene::Kind;
 use super::radius_law;
 use super::stats::StatsRow;
 use super::traces::Traces;
 use crate::num::Real;
+use crate::scene::params::Shape;
+use crate::scene::Kind;
 use crate::step::Engine;
 use std::path::Path;
 
@@ -161,7 +161,9 @@ pub fn draw_all<N: Real>(
                     bars: counts
                         .iter()
                         .enumerate()
-                        .map(|(k, &c)| (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64))
+                        .map(|(k, &c)| {
+                            (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64)
+                        })
                         .collect(),
                 }),
                 series: vec![],
@@ -186,13 +188,35 @@ pub fn draw_all<N: Real>(
                 (v.v_max * v.r0 / r, r)
             }
         };
-        let cv: Vec<(f64, f64)> = v.points.iter().map(|q| (q.0 as f64 * dt, closed(q.0).0)).collect();
-        let cr: Vec<(f64, f64)> = v.points.iter().map(|q| (q.0 as f64 * dt, closed(q.0).1)).collect();
+        let cv: Vec<(f64, f64)> = v
+            .points
+            .iter()
+            .map(|q| (q.0 as f64 * dt, closed(q.0).0))
+            .collect();
+        let cr: Vec<(f64, f64)> = v
+            .points
+            .iter()
+            .map(|q| (q.0 as f64 * dt, closed(q.0).1))
+            .collect();
         let vr: Vec<f64> = v.points.iter().map(|q| q.1).collect();
         let rr: Vec<f64> = v.points.iter().map(|q| q.2).collect();
         for (file, title, ylab, sim, cf, cname) in [
-            (format!("vortex_{id}_speed.png"), format!("Vortex {id}: speed on the radius"), "v_R", zip(&t, &vr), cv, "eqs. (3)-(4)"),
-            (format!("vortex_{id}_radius.png"), format!("Vortex {id}: radius"), "R", zip(&t, &rr), cr, "eq. (4)"),
+            (
+                format!("vortex_{id}_speed.png"),
+                format!("Vortex {id}: speed on the radius"),
+                "v_R",
+                zip(&t, &vr),
+                cv,
+                "eqs. (3)-(4)",
+            ),
+            (
+                format!("vortex_{id}_radius.png"),
+                format!("Vortex {id}: radius"),
+                "R",
+                zip(&t, &rr),
+                cr,
+                "eq. (4)",
+            ),
         ] {
             draw(
                 &dir.join(file),
@@ -205,7 +229,11 @@ pub fn draw_all<N: Real>(
                     bars: None,
                     series: vec![
                         line("simulated", sim),
-                        Line { name: cname, points: cf, closed_form: true },
+                        Line {
+                            name: cname,
+                            points: cf,
+                            closed_form: true,
+                        },
                     ],
                     note: None,
                 },
@@ -228,7 +256,12 @@ pub fn draw_all<N: Real>(
         vortices: (0..w.vortices.len())
             .map(|i| {
                 let v = &w.vortices;
-                (v.x[i].to_f64(), v.y[i].to_f64(), v.radius[i].to_f64(), v.sign[i])
+                (
+                    v.x[i].to_f64(),
+                    v.y[i].to_f64(),
+                    v.radius[i].to_f64(),
+                    v.sign[i],
+                )
             })
             .collect(),
         outlines: p
@@ -253,7 +286,10 @@ pub fn draw_all<N: Real>(
     };
     draw_snapshot(
         &dir.join("snapshot.png"),
-        &format!("{}: step {} (particles, vortices as circles of radius R)", p.name, w.step),
+        &format!(
+            "{}: step {} (particles, vortices as circles of radius R)",
+            p.name, w.step
+        ),
         &snap,
     )?;
 
@@ -262,8 +298,16 @@ pub fn draw_all<N: Real>(
         let sim: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, q.1)).collect();
         // The first sighting is after the particle's first step: T0 = T / alpha^age there.
         let (a0, t_first) = tr.points.first().map(|q| (q.0, q.1)).unwrap_or((0, tr.t0));
-        let t0 = if alpha > 0.0 { t_first / alpha.powi(a0 as i32) } else { tr.t0 };
-        let cf: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, t0 * alpha.powi(q.0 as i32))).collect();
+        let t0 = if alpha > 0.0 {
+            t_first / alpha.powi(a0 as i32)
+        } else {
+            tr.t0
+        };
+        let cf: Vec<(f64, f64)> = tr
+            .points
+            .iter()
+            .map(|q| (q.0 as f64 * dt, t0 * alpha.powi(q.0 as i32)))
+            .collect();
         draw(
             &dir.join(format!("particle_{id}.png")),
             &Chart {
@@ -275,7 +319,11 @@ pub fn draw_all<N: Real>(
                 bars: None,
                 series: vec![
                     line("simulated", sim),
-                    Line { name: "isolated: T0 alpha^n", points: cf, closed_form: true },
+                    Line {
+                        name: "isolated: T0 alpha^n",
+                        points: cf,
+                        closed_form: true,
+                    },
                 ],
                 note: None,
             },

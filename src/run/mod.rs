@@ -136,7 +136,9 @@ fn write_run<N: Real>(
     let mut stats = csv::Writer::from_path(&stats_path).map_err(io(&stats_path))?;
     let mut radius = csv::Writer::from_path(&radius_path).map_err(io(&radius_path))?;
     stats.write_record(STATS_HEADER).map_err(io(&stats_path))?;
-    radius.write_record(RADIUS_HEADER).map_err(io(&radius_path))?;
+    radius
+        .write_record(RADIUS_HEADER)
+        .map_err(io(&radius_path))?;
 
     let steps = params.steps;
     let dt = params.dt;
@@ -182,7 +184,13 @@ fn write_run<N: Real>(
     traces.flush()?;
 
     let final_hash = eng.world.hash();
-    let temps: Vec<f64> = eng.world.particles.temp.iter().map(|t| t.to_f64()).collect();
+    let temps: Vec<f64> = eng
+        .world
+        .particles
+        .temp
+        .iter()
+        .map(|t| t.to_f64())
+        .collect();
     let fitted = figures::draw_all(&plots_dir, &eng, &series, &edges, &temps, &traces)
         .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
 

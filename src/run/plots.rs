@@ -80,7 +80,11 @@ fn bounds(c: &Chart) -> (f64, f64, f64, f64) {
             return if log { (0.1, 1.0) } else { (0.0, 1.0) };
         }
         if hi <= lo {
-            return if log { (lo / 2.0, lo * 2.0) } else { (lo - 0.5, hi + 0.5) };
+            return if log {
+                (lo / 2.0, lo * 2.0)
+            } else {
+                (lo - 0.5, hi + 0.5)
+            };
         }
         if log {
             (lo / 1.1, hi * 1.1)
@@ -145,25 +149,37 @@ pub fn draw(path: &Path, c: &Chart) -> Result<(), String> {
                         .map_err(|e| e.to_string())?
                         .label(bars.name.as_str())
                         .legend(|(x, y)| {
-                            Rectangle::new([(x, y - 5), (x + 18, y + 5)], COLORS[1].mix(0.45).filled())
+                            Rectangle::new(
+                                [(x, y - 5), (x + 18, y + 5)],
+                                COLORS[1].mix(0.45).filled(),
+                            )
                         });
                 }
                 for (i, s) in c.series.iter().enumerate() {
-                    let col = if s.closed_form { COLORS[5] } else { COLORS[i % 5] };
+                    let col = if s.closed_form {
+                        COLORS[5]
+                    } else {
+                        COLORS[i % 5]
+                    };
                     let width = if s.closed_form { 1 } else { 2 };
                     let pts: Vec<(f64, f64)> = s
                         .points
                         .iter()
                         .cloned()
                         .filter(|(x, y)| {
-                            x.is_finite() && y.is_finite() && (!c.log_x || *x > 0.0) && (!c.log_y || *y > 0.0)
+                            x.is_finite()
+                                && y.is_finite()
+                                && (!c.log_x || *x > 0.0)
+                                && (!c.log_y || *y > 0.0)
                         })
                         .collect();
                     chart
                         .draw_series(LineSeries::new(pts, col.stroke_width(width)))
                         .map_err(|e| e.to_string())?
                         .label(s.name)
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2))
+                        });
                 }
                 chart
                     .configure_series_labels()
@@ -221,9 +237,15 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
     register_font();
     let side = 640u32;
     let (w, h) = if s.width >= s.height {
-        (side, ((side as f64 * s.height / s.width) as u32).max(200) + 60)
+        (
+            side,
+            ((side as f64 * s.height / s.width) as u32).max(200) + 60,
+        )
     } else {
-        (((side as f64 * s.width / s.height) as u32).max(200) + 60, side)
+        (
+            ((side as f64 * s.width / s.height) as u32).max(200) + 60,
+            side,
+        )
     };
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
@@ -244,7 +266,10 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
             .map_err(|e| e.to_string())?;
         for o in &s.outlines {
             chart
-                .draw_series(std::iter::once(PathElement::new(o.clone(), COLORS[5].stroke_width(2))))
+                .draw_series(std::iter::once(PathElement::new(
+                    o.clone(),
+                    COLORS[5].stroke_width(2),
+                )))
                 .map_err(|e| e.to_string())?;
         }
         for &(x, y, r, sign) in &s.vortices {
@@ -261,7 +286,11 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
         }
         chart
             .draw_series(s.particles.iter().map(|&(x, y, smoke)| {
-                let col = if smoke { RGBColor(110, 110, 110) } else { COLORS[0] };
+                let col = if smoke {
+                    RGBColor(110, 110, 110)
+                } else {
+                    COLORS[0]
+                };
                 Circle::new((x, y), 1, col.filled())
             }))
             .map_err(|e| e.to_string())?;

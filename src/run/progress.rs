@@ -6,7 +6,11 @@ use std::io::IsTerminal;
 pub enum Progress {
     Off,
     Bar(ProgressBar),
-    Lines { name: String, every: u64, total: u64 },
+    Lines {
+        name: String,
+        every: u64,
+        total: u64,
+    },
 }
 
 impl Progress {

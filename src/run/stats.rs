@@ -56,7 +56,11 @@ impl StatsRow {
         let (temp_min, temp_mean, temp_max) = if n == 0 {
             (0.0, 0.0, 0.0)
         } else {
-            (lo.to_f64(), N::acc_finish(acc).to_f64() / n as f64, hi.to_f64())
+            (
+                lo.to_f64(),
+                N::acc_finish(acc).to_f64() / n as f64,
+                hi.to_f64(),
+            )
         };
         StatsRow {
             step: w.step,
@@ -104,7 +108,12 @@ pub fn bin_of<N: Real>(edges: &[N], r: N) -> Option<usize> {
     if r < edges[0] || r > edges[n] {
         return None;
     }
-    Some(edges.partition_point(|e| *e <= r).saturating_sub(1).min(n - 1))
+    Some(
+        edges
+            .partition_point(|e| *e <= r)
+            .saturating_sub(1)
+            .min(n - 1),
+    )
 }
 
 /// Live and newborn vortices per radius bin (newborns have age 0 after the step).

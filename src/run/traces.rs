@@ -47,7 +47,8 @@ pub struct Traces {
 
 fn open(dir: &Path, name: &str, header: &[&str]) -> Result<Out, RunError> {
     let path = dir.join(name);
-    let mut w = csv::Writer::from_path(&path).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    let mut w = csv::Writer::from_path(&path)
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     w.write_record(header)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     Ok(Out { w, path })
@@ -67,12 +68,20 @@ impl Traces {
             p_out: if o.trace_particles.is_none() {
                 None
             } else {
-                Some(open(dir, "trace_particles.csv", &["step", "id", "kind", "x", "y", "vx", "vy", "temp"])?)
+                Some(open(
+                    dir,
+                    "trace_particles.csv",
+                    &["step", "id", "kind", "x", "y", "vx", "vy", "temp"],
+                )?)
             },
             v_out: if o.trace_vortices.is_none() {
                 None
             } else {
-                Some(open(dir, "trace_vortices.csv", &["step", "id", "x", "y", "radius", "v_r", "sign", "phase"])?)
+                Some(open(
+                    dir,
+                    "trace_vortices.csv",
+                    &["step", "id", "x", "y", "radius", "v_r", "sign", "phase"],
+                )?)
             },
             sel_p: o.trace_particles.clone(),
             sel_v: o.trace_vortices.clone(),
@@ -141,7 +150,8 @@ impl Traces {
                         fixed: v.phase[i] == Phase::Fixed,
                         points: Vec::new(),
                     });
-                    tr.points.push((w.step, v.v_r[i].to_f64(), v.radius[i].to_f64()));
+                    tr.points
+                        .push((w.step, v.v_r[i].to_f64(), v.radius[i].to_f64()));
                 }
             }
         }

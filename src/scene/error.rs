@@ -16,7 +16,10 @@ impl fmt::Display for SceneError {
         // Always one line: messages from the TOML parser may carry newlines.
         let msg = self.msg.replace('\n', " ");
         let msg = msg.trim();
-        if self.key.is_empty() {
+        if self.line == 0 {
+            // Not about a place in the file (it could not be read at all).
+            write!(f, "{}: {}", self.file, msg)
+        } else if self.key.is_empty() {
             write!(f, "{}:{}:{}: {}", self.file, self.line, self.col, msg)
         } else {
             write!(

@@ -73,9 +73,10 @@ impl<'a> Cx<'a> {
         let offset = e.span().map(|s| s.start).unwrap_or(0);
         let msg = e.message().to_string();
         // Unknown and missing fields name the key in backticks; the table comes from the file.
-        let named = msg.split('`').nth(1).filter(|_| {
-            msg.starts_with("unknown field") || msg.starts_with("missing field")
-        });
+        let named = msg
+            .split('`')
+            .nth(1)
+            .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"));
         let key = match named {
             Some(k) => {
                 let table = table_at(self.src, offset);
@@ -161,11 +162,7 @@ impl<'a> Cx<'a> {
     fn int(&self, i: &raw::I, key: &str, lo: i64, hi: i64) -> Result<i64, SceneError> {
         let v = *i.get_ref();
         if v < lo || v > hi {
-            return Err(self.err_at(
-                i.span().start,
-                key,
-                format!("{v} must lie in [{lo}, {hi}]"),
-            ));
+            return Err(self.err_at(i.span().start, key, format!("{v} must lie in [{lo}, {hi}]")));
         }
         Ok(v)
     }
@@ -253,7 +250,11 @@ impl<'a> Cx<'a> {
         Ok(out)
     }
 
-    fn trace(&self, v: &Option<toml::Spanned<toml::Value>>, key: &str) -> Result<Trace, SceneError> {
+    fn trace(
+        &self,
+        v: &Option<toml::Spanned<toml::Value>>,
+        key: &str,
+    ) -> Result<Trace, SceneError> {
         let Some(v) = v else { return Ok(Trace::None) };
         let at = v.span().start;
         match v.get_ref() {
@@ -419,13 +420,11 @@ impl<'a> Cx<'a> {
                             Check::Positive,
                         )?,
                     },
-                    _ => {
-                        return Err(self.err_at(
-                            at,
-                            &format!("vortices.scripted[{i}]"),
-                            "give exactly one of `v_r` (fixed for ever) or `v_max` (with a life cycle)",
-                        ))
-                    }
+                    _ => return Err(self.err_at(
+                        at,
+                        &format!("vortices.scripted[{i}]"),
+                        "give exactly one of `v_r` (fixed for ever) or `v_max` (with a life cycle)",
+                    )),
                 };
                 let start_step = match &sv.start_time {
                     Some(t) => {
@@ -451,10 +450,18 @@ impl<'a> Cx<'a> {
                 let d = self.opt(&p.d, &k("D"), "0", Check::NonNegative)?;
                 let consts = ParticleConsts {
                     alpha: self.val(&p.alpha, &k("alpha"), Check::Range(dec("0"), dec("16")))?,
-                    beta: self.opt(&p.beta, &k("beta"), "0", Check::Range(dec("-16"), dec("16")))?,
+                    beta: self.opt(
+                        &p.beta,
+                        &k("beta"),
+                        "0",
+                        Check::Range(dec("-16"), dec("16")),
+                    )?,
                     d1: match &p.d1 {
                         Some(f) => self.val(f, &k("D1"), Check::NonNegative)?,
-                        None => Val { key: k("D1"), ..d.clone() },
+                        None => Val {
+                            key: k("D1"),
+                            ..d.clone()
+                        },
                     },
                     d,
                     h: self.opt(&p.h, &k("H"), "0", Check::Any)?,
@@ -472,10 +479,18 @@ impl<'a> Cx<'a> {
                     },
                 };
                 if !consts.beta.is_zero() && consts.d.is_zero() {
-                    return Err(self.err_loc(consts.beta.loc, &k("D"), "beta is not zero, so D (the range of eq. (9)) must be greater than zero"));
+                    return Err(self.err_loc(
+                        consts.beta.loc,
+                        &k("D"),
+                        "beta is not zero, so D (the range of eq. (9)) must be greater than zero",
+                    ));
                 }
                 if !consts.s.is_zero() && consts.d1.is_zero() {
-                    return Err(self.err_loc(consts.s.loc, &k("D1"), "S is not zero, so D1 (the range of eq. (12)) must be greater than zero"));
+                    return Err(self.err_loc(
+                        consts.s.loc,
+                        &k("D1"),
+                        "S is not zero, so D1 (the range of eq. (12)) must be greater than zero",
+                    ));
                 }
                 consts
             }
@@ -495,11 +510,19 @@ impl<'a> Cx<'a> {
         for (i, s) in r.sources.iter().enumerate() {
             let k = |x: &str| format!("source[{i}].{x}");
             let at = s.shape.span().start;
-            let kind = match s.kind.as_ref().map(|k| (k.get_ref().as_str(), k.span().start)) {
+            let kind = match s
+                .kind
+                .as_ref()
+                .map(|k| (k.get_ref().as_str(), k.span().start))
+            {
                 None | Some(("flame", _)) => Kind::Flame,
                 Some(("smoke", _)) => Kind::Smoke,
                 Some((other, at)) => {
-                    return Err(self.err_at(at, &k("kind"), format!("unknown particle kind `{other}` (flame or smoke)")))
+                    return Err(self.err_at(
+                        at,
+                        &k("kind"),
+                        format!("unknown particle kind `{other}` (flame or smoke)"),
+                    ))
                 }
             };
             let shape = match s.shape.get_ref().as_str() {
@@ -522,7 +545,11 @@ impl<'a> Cx<'a> {
                     SourceShape::Box(rect)
                 }
                 other => {
-                    return Err(self.err_at(at, &k("shape"), format!("unknown source shape `{other}` (point or box)")))
+                    return Err(self.err_at(
+                        at,
+                        &k("shape"),
+                        format!("unknown source shape `{other}` (point or box)"),
+                    ))
                 }
             };
             let keys: Vec<_> = s.path.iter().map(|p| (&p.time, &p.x, &p.y)).collect();
@@ -531,7 +558,11 @@ impl<'a> Cx<'a> {
                 None => format!("source{i}"),
             };
             if sources.iter().any(|o: &Source| o.name == name) {
-                return Err(self.err_at(at, &k("name"), format!("two sources are named `{name}`: each needs its own random stream")));
+                return Err(self.err_at(
+                    at,
+                    &k("name"),
+                    format!("two sources are named `{name}`: each needs its own random stream"),
+                ));
             }
             sources.push(Source {
                 name,
@@ -567,7 +598,11 @@ impl<'a> Cx<'a> {
                     radius: g(&o.radius, "radius", Check::Positive)?,
                 },
                 other => {
-                    return Err(self.err_at(at, &k("shape"), format!("unknown obstacle shape `{other}` (box or circle)")))
+                    return Err(self.err_at(
+                        at,
+                        &k("shape"),
+                        format!("unknown obstacle shape `{other}` (box or circle)"),
+                    ))
                 }
             });
         }
@@ -582,7 +617,8 @@ impl<'a> Cx<'a> {
                     Some(edges) => {
                         let mut out: Vec<Val> = Vec::new();
                         for (i, e) in edges.iter().enumerate() {
-                            let v = self.val(e, &format!("output.radius_edges[{i}]"), Check::Positive)?;
+                            let v =
+                                self.val(e, &format!("output.radius_edges[{i}]"), Check::Positive)?;
                             if let Some(p) = out.last() {
                                 if v.d.cmp_exact(p.d) != Ordering::Greater {
                                     return Err(self.err_loc(v.loc, &v.key, "edges must increase"));
@@ -591,7 +627,11 @@ impl<'a> Cx<'a> {
                             out.push(v);
                         }
                         if out.len() < 2 {
-                            return Err(self.err_at(0, "output.radius_edges", "needs at least two edges"));
+                            return Err(self.err_at(
+                                0,
+                                "output.radius_edges",
+                                "needs at least two edges",
+                            ));
                         }
                         Some(out)
                     }

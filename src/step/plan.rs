@@ -107,12 +107,18 @@ impl Plan {
         let vortices = p.random.is_some() || !p.scripted.is_empty();
         let particles = p.sources.iter().any(|s| s.rate > 0);
         let wind = p.wind.as_ref().is_some_and(|w| {
-            !w.vx.is_zero() || !w.vy.is_zero() || w.keys.iter().any(|k| !k.1.is_zero() || !k.2.is_zero())
+            !w.vx.is_zero()
+                || !w.vy.is_zero()
+                || w.keys.iter().any(|k| !k.1.is_zero() || !k.2.is_zero())
         });
         let heat = all || (particles && !p.p.beta.is_zero());
         let force = all || (particles && !p.p.s.is_zero());
         let vortex_buoyancy = all
-            || (vortices && particles && p.vortex_buoyancy && !p.p.h.is_zero() && !p.p.beta.is_zero());
+            || (vortices
+                && particles
+                && p.vortex_buoyancy
+                && !p.p.h.is_zero()
+                && !p.p.beta.is_zero());
         let obstacles = !p.obstacles.is_empty();
         let mut passes = Vec::new();
         let mut add = |on: bool, pass: Pass, why: &str| {
@@ -121,18 +127,60 @@ impl Plan {
             }
         };
         add(vortices, Pass::VortexLife, "the scene has vortices");
-        add(p.random.is_some(), Pass::VortexBirths, "[vortices.random] is set");
-        add(!p.scripted.is_empty(), Pass::ScriptedVortices, "[[vortices.scripted]] is set");
+        add(
+            p.random.is_some(),
+            Pass::VortexBirths,
+            "[vortices.random] is set",
+        );
+        add(
+            !p.scripted.is_empty(),
+            Pass::ScriptedVortices,
+            "[[vortices.scripted]] is set",
+        );
         add(particles, Pass::Emission, "a source emits particles");
         add(vortices, Pass::FieldView, "the scene has vortices");
-        add(heat || force || vortex_buoyancy, Pass::Grid, "a neighbour sum is needed (beta, S or vortex buoyancy)");
-        add(particles && (vortices || wind), Pass::ParticleField, "particles move in a vortex field or wind");
-        add(heat || force, Pass::Neighbours, if heat && force {"beta != 0 (eq. 8) and S != 0 (eq. 11)"} else if heat {"beta != 0 (eq. 8)"} else {"S != 0 (eq. 11)"});
-        add(vortices, Pass::VortexVelocity, if vortex_buoyancy {"vortices move with the field and the particles' buoyancy"} else {"vortices move with the field"});
+        add(
+            heat || force || vortex_buoyancy,
+            Pass::Grid,
+            "a neighbour sum is needed (beta, S or vortex buoyancy)",
+        );
+        add(
+            particles && (vortices || wind),
+            Pass::ParticleField,
+            "particles move in a vortex field or wind",
+        );
+        add(
+            heat || force,
+            Pass::Neighbours,
+            if heat && force {
+                "beta != 0 (eq. 8) and S != 0 (eq. 11)"
+            } else if heat {
+                "beta != 0 (eq. 8)"
+            } else {
+                "S != 0 (eq. 11)"
+            },
+        );
+        add(
+            vortices,
+            Pass::VortexVelocity,
+            if vortex_buoyancy {
+                "vortices move with the field and the particles' buoyancy"
+            } else {
+                "vortices move with the field"
+            },
+        );
         add(particles, Pass::ParticleMotion, "the scene has particles");
         add(vortices, Pass::VortexMotion, "the scene has vortices");
-        add(particles && obstacles, Pass::Collisions, "the scene has obstacles");
-        add(particles, Pass::Deaths, "particles die (flame temperature, lifetime, domain edge)");
+        add(
+            particles && obstacles,
+            Pass::Collisions,
+            "the scene has obstacles",
+        );
+        add(
+            particles,
+            Pass::Deaths,
+            "particles die (flame temperature, lifetime, domain edge)",
+        );
         Plan {
             passes,
             heat,

@@ -1,0 +1,276 @@
+//! The `kaen` command: outputs of a run, `--explain`, `hash`, and bad input (one line naming
+//! file, line, column and key; exit status 2; no output directory created or touched).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_kaen");
+
+fn kaen(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().unwrap()
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kaen-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const GOOD: &str = "name = \"tiny\"\nsteps = 30\ndt = 0.02\nseed = 5\n[domain]\nwidth = 4.0\nheight = 4.0\n[vortices.random]\nrate = 30.0\nradius_min = 0.05\nradius_max = 0.5\nv_max_min = 0.2\nv_max_max = 0.8\ngrowth_time = 0.1\ndecay_speed = 0.3\ndeath_speed = 0.05\n[particles]\nalpha = 0.95\nbeta = 0.01\nD = 0.1\nH = 20.0\nflame_death_temp = 0.3\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\njitter = 0.05\nrate = 10\nT0 = 1.0\n[output]\ntrace_particles = [0, 3]\ntrace_vortices = \"all\"\n";
+
+#[test]
+fn run_writes_every_output() {
+    let d = tmp("run");
+    let scene = d.join("tiny.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let out = d.join("out");
+    let o = kaen(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    let mut lines = stats.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,hash"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 30);
+    let last_hash = rows[29].rsplit(',').next().unwrap();
+    assert_eq!(last_hash.len(), 16);
+    let radius = std::fs::read_to_string(out.join("radius.csv")).unwrap();
+    assert!(radius.starts_with("step,r_lo,r_hi,alive,born\n"));
+    assert_eq!(radius.lines().count(), 1 + 30 * 12);
+    let tp = std::fs::read_to_string(out.join("trace_particles.csv")).unwrap();
+    assert!(tp.starts_with("step,id,kind,x,y,vx,vy,temp\n"));
+    assert!(tp
+        .lines()
+        .skip(1)
+        .all(|l| l.split(',').nth(1) == Some("0") || l.split(',').nth(1) == Some("3")));
+    let tv = std::fs::read_to_string(out.join("trace_vortices.csv")).unwrap();
+    assert!(tv.starts_with("step,id,x,y,radius,v_r,sign,phase\n") && tv.lines().count() > 10);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["final_hash"].as_str().unwrap(), last_hash);
+    assert_eq!(summary["numeric"], "I16F16");
+    assert!(summary["pass_seconds"]["neighbours"].is_number());
+    for plot in [
+        "counts.png",
+        "temperature.png",
+        "radius_births.png",
+        "temperature_hist.png",
+        "particle_0.png",
+        "vortex_0_speed.png",
+        "vortex_0_radius.png",
+        "snapshot.png",
+    ] {
+        let bytes =
+            std::fs::read(out.join("plots").join(plot)).unwrap_or_else(|_| panic!("{plot}"));
+        assert_eq!(&bytes[1..4], b"PNG", "{plot}");
+    }
+    // `kaen hash` gives the same final hash; --numeric and --seed change it.
+    let h = kaen(&["hash", scene.to_str().unwrap()]);
+    assert_eq!(String::from_utf8_lossy(&h.stdout).trim(), last_hash);
+    let h2 = kaen(&["hash", scene.to_str().unwrap(), "--numeric", "I32F32"]);
+    assert_ne!(String::from_utf8_lossy(&h2.stdout).trim(), last_hash);
+    let h3 = kaen(&[
+        "hash",
+        scene.to_str().unwrap(),
+        "--seed",
+        "6",
+        "--threads",
+        "1",
+    ]);
+    assert_ne!(String::from_utf8_lossy(&h3.stdout).trim(), last_hash);
+    let h4 = kaen(&["hash", scene.to_str().unwrap(), "--threads", "1"]);
+    assert_eq!(String::from_utf8_lossy(&h4.stdout).trim(), last_hash);
+    // A rerun replaces the directory, leaving no partial directory behind.
+    let o = kaen(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--steps",
+        "5",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(
+        std::fs::read_to_string(out.join("stats.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        6
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn explain_lists_the_passes() {
+    let d = tmp("explain");
+    let scene = d.join("tiny.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    let o = kaen(&["run", scene.to_str().unwrap(), "--explain"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for p in [
+        "vortex-life",
+        "emission",
+        "grid",
+        "neighbours",
+        "particle-motion",
+        "deaths",
+    ] {
+        assert!(text.contains(p), "{p} missing:\n{text}");
+    }
+    assert!(text.contains("not run:") && text.contains("collisions"));
+    assert!(!Path::new("runs/tiny").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Each bad input: exit status 2, exactly one line on stderr naming file:line:col and the
+/// key, no panic, and the output directory not created.
+fn refused(src: &str, line: usize, key: &str, words: &str) {
+    let d = tmp("bad");
+    let scene = d.join("bad.toml");
+    std::fs::write(&scene, src).unwrap();
+    let out = d.join("out");
+    let o = kaen(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{src}\n{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    let prefix = format!("{}:{line}:", scene.display());
+    assert!(err.starts_with(&prefix), "want {prefix}..., got {err}");
+    assert!(
+        err.contains(&format!("key `{key}`")),
+        "want key {key}: {err}"
+    );
+    assert!(err.contains(words), "want '{words}': {err}");
+    assert!(!err.contains("panicked"));
+    assert!(!out.exists(), "output directory created for a bad scene");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn with(line: &str, replacement: &str) -> String {
+    assert!(GOOD.contains(line));
+    GOOD.replacen(line, replacement, 1)
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    refused(&with("dt = 0.02", "dt = "), 3, "dt", "");
+    refused(
+        &with("alpha = 0.95", "alpah = 0.95"),
+        18,
+        "particles.alpah",
+        "unknown key",
+    );
+    refused(&with("dt = 0.02", "dt = \"fast\""), 3, "dt", "invalid type");
+    refused(&with("dt = 0.02", "dt = nan"), 3, "dt", "finite");
+    refused(
+        &with("width = 4.0", "width = inf"),
+        6,
+        "domain.width",
+        "finite",
+    );
+    refused(
+        &with("width = 4.0", "width = -4.0"),
+        6,
+        "domain.width",
+        "greater than zero",
+    );
+    refused(&with("dt = 0.02", "dt = 0"), 3, "dt", "must");
+    refused(
+        &with("radius_min = 0.05", "radius_min = 0.0"),
+        10,
+        "vortices.random.radius_min",
+        "greater than zero",
+    );
+    refused(
+        &with("rate = 10\n", "rate = 1000000000000\n"),
+        28,
+        "source[0].rate",
+        "must lie in",
+    );
+    refused(
+        &with("rate = 10\n", "rate = -1\n"),
+        28,
+        "source[0].rate",
+        "must lie in",
+    );
+    refused(
+        &with("steps = 30", "steps = 1000000000000"),
+        2,
+        "steps",
+        "must lie in",
+    );
+    refused(
+        &with("radius_max = 0.5", "radius_max = 0.01"),
+        11,
+        "vortices.random.radius_max",
+        "radius_min",
+    );
+    refused(
+        &with("shape = \"point\"", "shape = \"star\""),
+        24,
+        "source[0].shape",
+        "unknown source shape",
+    );
+    refused(
+        &with("trace_vortices = \"all\"", "trace_vortices = 3"),
+        32,
+        "output.trace_vortices",
+        "all",
+    );
+    refused(
+        &(GOOD.to_string() + "bogus = 1\n"),
+        33,
+        "output.bogus",
+        "unknown key",
+    );
+    // A value the scene's format cannot hold: I16F16 tops out at 32768.
+    refused(
+        &with("H = 20.0", "H = 100000.0"),
+        21,
+        "particles.H",
+        "outside the range",
+    );
+    // dt below what the format represents meaningfully.
+    refused(&with("dt = 0.02", "dt = 0.0001"), 3, "dt", "smallest step");
+}
+
+#[test]
+fn missing_file_and_bad_flags() {
+    let o = kaen(&["run", "/nonexistent/scene.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1);
+    assert!(err.starts_with("/nonexistent/scene.toml: cannot read scene file"));
+    let d = tmp("flags");
+    let scene = d.join("tiny.toml");
+    std::fs::write(&scene, GOOD).unwrap();
+    for (flag, val) in [("--numeric", "I8F8"), ("--steps", "0"), ("--threads", "0")] {
+        let o = kaen(&["hash", scene.to_str().unwrap(), flag, val]);
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.lines().count(), 1);
+        assert!(err.contains(&flag[2..]), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
