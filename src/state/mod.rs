@@ -52,3 +52,15 @@ pub(crate) fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
         x.hash_bytes(h);
     }
 }
+
+/// Keeps the elements whose `keep` flag is set, in order (stable, so ids stay sorted).
+pub(crate) fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut w = 0;
+    for (r, &k) in keep.iter().enumerate() {
+        if k {
+            v[w] = v[r];
+            w += 1;
+        }
+    }
+    v.truncate(w);
+}

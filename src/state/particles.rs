@@ -1,4 +1,4 @@
-use super::hash_vec;
+use super::{compact, hash_vec};
 use crate::hash::StateHasher;
 use crate::num::Real;
 use crate::scene::Kind;
@@ -53,30 +53,14 @@ impl<N: Real> Particles<N> {
 
     /// Keeps the particles for which `keep[i]`, in order (stable, so ids stay sorted).
     pub fn retain(&mut self, keep: &[bool]) {
-        let mut w = 0;
-        for r in 0..self.len() {
-            if keep[r] {
-                if w != r {
-                    self.id[w] = self.id[r];
-                    self.kind[w] = self.kind[r];
-                    self.x[w] = self.x[r];
-                    self.y[w] = self.y[r];
-                    self.vx[w] = self.vx[r];
-                    self.vy[w] = self.vy[r];
-                    self.temp[w] = self.temp[r];
-                    self.age[w] = self.age[r];
-                }
-                w += 1;
-            }
-        }
-        self.id.truncate(w);
-        self.kind.truncate(w);
-        self.x.truncate(w);
-        self.y.truncate(w);
-        self.vx.truncate(w);
-        self.vy.truncate(w);
-        self.temp.truncate(w);
-        self.age.truncate(w);
+        compact(&mut self.id, keep);
+        compact(&mut self.kind, keep);
+        compact(&mut self.x, keep);
+        compact(&mut self.y, keep);
+        compact(&mut self.vx, keep);
+        compact(&mut self.vy, keep);
+        compact(&mut self.temp, keep);
+        compact(&mut self.age, keep);
     }
 
     pub fn hash_into(&self, h: &mut StateHasher) {

@@ -1,4 +1,4 @@
-use super::hash_vec;
+use super::{compact, hash_vec};
 use crate::hash::StateHasher;
 use crate::num::Real;
 
@@ -103,40 +103,19 @@ impl<N: Real> Vortices<N> {
     }
 
     pub fn retain(&mut self, keep: &[bool]) {
-        let mut w = 0;
-        for r in 0..self.len() {
-            if keep[r] {
-                if w != r {
-                    self.id[w] = self.id[r];
-                    self.x[w] = self.x[r];
-                    self.y[w] = self.y[r];
-                    self.radius[w] = self.radius[r];
-                    self.v_r[w] = self.v_r[r];
-                    self.v_max[w] = self.v_max[r];
-                    self.gamma[w] = self.gamma[r];
-                    self.sign[w] = self.sign[r];
-                    self.phase[w] = self.phase[r];
-                    self.age[w] = self.age[r];
-                    self.growth_steps[w] = self.growth_steps[r];
-                    self.decay_step[w] = self.decay_step[r];
-                    self.death_speed[w] = self.death_speed[r];
-                }
-                w += 1;
-            }
-        }
-        self.id.truncate(w);
-        self.x.truncate(w);
-        self.y.truncate(w);
-        self.radius.truncate(w);
-        self.v_r.truncate(w);
-        self.v_max.truncate(w);
-        self.gamma.truncate(w);
-        self.sign.truncate(w);
-        self.phase.truncate(w);
-        self.age.truncate(w);
-        self.growth_steps.truncate(w);
-        self.decay_step.truncate(w);
-        self.death_speed.truncate(w);
+        compact(&mut self.id, keep);
+        compact(&mut self.x, keep);
+        compact(&mut self.y, keep);
+        compact(&mut self.radius, keep);
+        compact(&mut self.v_r, keep);
+        compact(&mut self.v_max, keep);
+        compact(&mut self.gamma, keep);
+        compact(&mut self.sign, keep);
+        compact(&mut self.phase, keep);
+        compact(&mut self.age, keep);
+        compact(&mut self.growth_steps, keep);
+        compact(&mut self.decay_step, keep);
+        compact(&mut self.death_speed, keep);
     }
 
     pub fn hash_into(&self, h: &mut StateHasher) {
