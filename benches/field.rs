@@ -1,1 +1,65 @@
-fn main() {}
+//! The vortex-field evaluation alone: P particles x V Rankine vortices (eq. (1)), per format.
+//! `cargo bench --bench field`; figures in benches/README.md.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use kaen::field::FieldView;
+use kaen::num::{Real, I16F16, I32F32};
+use kaen::rng::Stream;
+use kaen::state::{NewVortex, Phase, Vortices};
+
+fn setup<N: Real>(p: usize, v: usize) -> (FieldView<N>, Vec<N>, Vec<N>) {
+    let mut rng = Stream::new(1, 1);
+    let four = N::from_int(4);
+    let mut vs = Vortices::<N>::new();
+    for i in 0..v {
+        vs.push(
+            i as u64,
+            NewVortex {
+                x: rng.range(N::ZERO, four),
+                y: rng.range(N::ZERO, four),
+                radius: rng.range(N::ratio(1, 20), N::ratio(1, 2)),
+                v_r: rng.range(N::ratio(1, 10), N::ONE),
+                v_max: N::ONE,
+                sign: rng.sign(),
+                phase: Phase::Fixed,
+                growth_steps: 1,
+                decay_step: N::ZERO,
+                death_speed: N::ZERO,
+            },
+        );
+    }
+    let mut view = FieldView::new();
+    view.build(&vs);
+    let xs = (0..p).map(|_| rng.range(N::ZERO, four)).collect();
+    let ys = (0..p).map(|_| rng.range(N::ZERO, four)).collect();
+    (view, xs, ys)
+}
+
+fn field<N: Real>(c: &mut Criterion, p: usize, v: usize) {
+    let (view, xs, ys) = setup::<N>(p, v);
+    let mut g = c.benchmark_group(format!("field_{p}x{v}"));
+    g.throughput(Throughput::Elements((p * v) as u64));
+    g.sample_size(20);
+    g.bench_with_input(BenchmarkId::from_parameter(N::NAME), &(), |b, _| {
+        b.iter(|| {
+            let mut acc = N::ZERO;
+            for i in 0..xs.len() {
+                let (vx, vy) = view.velocity_at(xs[i], ys[i], None);
+                acc = acc.add(vx).add(vy);
+            }
+            acc
+        })
+    });
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    for (p, v) in [(10_000, 100), (10_000, 200)] {
+        field::<I16F16>(c, p, v);
+        field::<I32F32>(c, p, v);
+        field::<f64>(c, p, v);
+    }
+}
+
+criterion_group!(group, benches);
+criterion_main!(group);

@@ -215,6 +215,7 @@ pub fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), String> 
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
     let mut wr = enc.write_header().map_err(|e| e.to_string())?;
     wr.write_image_data(rgb).map_err(|e| e.to_string())?;
     Ok(())
