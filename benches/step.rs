@@ -27,7 +27,8 @@ fn warmed<N: Real>(target: usize) -> Engine<N> {
 fn bench_format<N: Real>(c: &mut Criterion, target: usize, label: &str) {
     let mut e = warmed::<N>(target);
     let mut g = c.benchmark_group(format!("campfire_step_{label}"));
-    g.sample_size(10).measurement_time(Duration::from_secs(if target > 50_000 { 20 } else { 5 }));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(if target > 50_000 { 20 } else { 5 }));
     g.bench_function(N::NAME, |b| b.iter(|| e.step()));
     g.finish();
 }

@@ -167,92 +167,101 @@ fn refused(src: &str, line: usize, key: &str, words: &str) {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-fn with(line: &str, replacement: &str) -> String {
-    assert!(GOOD.contains(line));
-    GOOD.replacen(line, replacement, 1)
-}
-
-#[test]
-fn bad_input_is_one_line_and_exit_2() {
-    refused(&with("dt = 0.02", "dt = "), 3, "dt", "");
-    refused(
-        &with("alpha = 0.95", "alpah = 0.95"),
+/// (line of GOOD to replace, its replacement, line of the error, key, words of the message)
+const BAD: &[(&str, &str, usize, &str, &str)] = &[
+    ("dt = 0.02", "dt = ", 3, "dt", ""),
+    (
+        "alpha = 0.95",
+        "alpah = 0.95",
         18,
         "particles.alpah",
         "unknown key",
-    );
-    refused(&with("dt = 0.02", "dt = \"fast\""), 3, "dt", "invalid type");
-    refused(&with("dt = 0.02", "dt = nan"), 3, "dt", "finite");
-    refused(
-        &with("width = 4.0", "width = inf"),
-        6,
-        "domain.width",
-        "finite",
-    );
-    refused(
-        &with("width = 4.0", "width = -4.0"),
+    ),
+    ("dt = 0.02", "dt = \"fast\"", 3, "dt", "invalid type"),
+    ("dt = 0.02", "dt = nan", 3, "dt", "finite"),
+    ("width = 4.0", "width = inf", 6, "domain.width", "finite"),
+    (
+        "width = 4.0",
+        "width = -4.0",
         6,
         "domain.width",
         "greater than zero",
-    );
-    refused(&with("dt = 0.02", "dt = 0"), 3, "dt", "must");
-    refused(
-        &with("radius_min = 0.05", "radius_min = 0.0"),
+    ),
+    ("dt = 0.02", "dt = 0", 3, "dt", "must"),
+    (
+        "radius_min = 0.05",
+        "radius_min = 0.0",
         10,
         "vortices.random.radius_min",
         "greater than zero",
-    );
-    refused(
-        &with("rate = 10\n", "rate = 1000000000000\n"),
+    ),
+    (
+        "rate = 10\n",
+        "rate = 1000000000000\n",
         28,
         "source[0].rate",
         "must lie in",
-    );
-    refused(
-        &with("rate = 10\n", "rate = -1\n"),
+    ),
+    (
+        "rate = 10\n",
+        "rate = -1\n",
         28,
         "source[0].rate",
         "must lie in",
-    );
-    refused(
-        &with("steps = 30", "steps = 1000000000000"),
+    ),
+    (
+        "steps = 30",
+        "steps = 1000000000000",
         2,
         "steps",
         "must lie in",
-    );
-    refused(
-        &with("radius_max = 0.5", "radius_max = 0.01"),
+    ),
+    (
+        "radius_max = 0.5",
+        "radius_max = 0.01",
         11,
         "vortices.random.radius_max",
         "radius_min",
-    );
-    refused(
-        &with("shape = \"point\"", "shape = \"star\""),
+    ),
+    (
+        "shape = \"point\"",
+        "shape = \"star\"",
         24,
         "source[0].shape",
         "unknown source shape",
-    );
-    refused(
-        &with("trace_vortices = \"all\"", "trace_vortices = 3"),
+    ),
+    (
+        "trace_vortices = \"all\"",
+        "trace_vortices = 3",
         32,
         "output.trace_vortices",
         "all",
-    );
-    refused(
-        &(GOOD.to_string() + "bogus = 1\n"),
+    ),
+    (
+        "trace_vortices = \"all\"",
+        "trace_vortices = \"all\"\nbogus = 1",
         33,
         "output.bogus",
         "unknown key",
-    );
+    ),
     // A value the scene's format cannot hold: I16F16 tops out at 32768.
-    refused(
-        &with("H = 20.0", "H = 100000.0"),
+    (
+        "H = 20.0",
+        "H = 100000.0",
         21,
         "particles.H",
         "outside the range",
-    );
+    ),
     // dt below what the format represents meaningfully.
-    refused(&with("dt = 0.02", "dt = 0.0001"), 3, "dt", "smallest step");
+    ("dt = 0.02", "dt = 0.0001", 3, "dt", "smallest step"),
+];
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    for &(from, to, line, key, words) in BAD {
+        assert!(GOOD.contains(from));
+        refused(&GOOD.replacen(from, to, 1), line, key, words);
+    }
 }
 
 #[test]

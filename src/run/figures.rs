@@ -56,39 +56,36 @@ pub fn draw_all<N: Real>(
         points,
         closed_form: false,
     };
-    draw(
-        &dir.join("counts.png"),
-        &Chart {
-            title: "Vortices and particles",
-            x_label: "time",
-            y_label: "count",
-            log_x: false,
-            log_y: false,
-            bars: None,
-            series: vec![
-                line("vortices", zip(&s.time, &s.vortices)),
-                line("flame", zip(&s.time, &s.flame)),
-                line("smoke", zip(&s.time, &s.smoke)),
-            ],
-            note: None,
-        },
+    let over_time = |file: &str, title: &str, y_label: &str, ys: [(&'static str, &[f64]); 3]| {
+        draw(
+            &dir.join(file),
+            &Chart {
+                title,
+                x_label: "time",
+                y_label,
+                log_x: false,
+                log_y: false,
+                bars: None,
+                series: ys.iter().map(|(n, y)| line(n, zip(&s.time, y))).collect(),
+                note: None,
+            },
+        )
+    };
+    over_time(
+        "counts.png",
+        "Vortices and particles",
+        "count",
+        [
+            ("vortices", &s.vortices),
+            ("flame", &s.flame),
+            ("smoke", &s.smoke),
+        ],
     )?;
-    draw(
-        &dir.join("temperature.png"),
-        &Chart {
-            title: "Particle temperature (eq. 8)",
-            x_label: "time",
-            y_label: "T",
-            log_x: false,
-            log_y: false,
-            bars: None,
-            series: vec![
-                line("max", zip(&s.time, &s.tmax)),
-                line("mean", zip(&s.time, &s.tmean)),
-                line("min", zip(&s.time, &s.tmin)),
-            ],
-            note: None,
-        },
+    over_time(
+        "temperature.png",
+        "Particle temperature (eq. 8)",
+        "T",
+        [("max", &s.tmax), ("mean", &s.tmean), ("min", &s.tmin)],
     )?;
 
     let p = &eng.params;
