@@ -105,23 +105,36 @@ pub fn exp_q62(y: i128) -> Option<i128> {
     }
 }
 
-/// exp(-x) for x >= 0 in Q30, result in Q30. Degree-10 polynomial after reduction: error
-/// below 2^-29 absolute, i.e. far below a 16-bit format's resolution of 2^-16.
+/// round(2^62 / ln 2), for the range reduction by multiplication.
+const INV_LN2_Q62: i128 = 6_653_256_548_922_161_246;
+
+/// exp(-x) for x >= 0 in Q30, result in Q30: the fast path of the formats with at most 16
+/// fractional bits. x = m ln 2 + (ln 2 - r) with r in (0, ln 2], so exp(-x) = 2^-(m+1) e^r;
+/// e^r by its degree-9 Taylor polynomial (truncation below 2^-26) in Estrin's scheme (a short
+/// dependency chain), each product rounded down in Q30. Error below 2^-25 absolute: far
+/// below a 16-bit format's resolution of 2^-16.
 pub fn exp_neg_q30(x: i64) -> i64 {
     if x <= 0 {
         return Q30_ONE;
     }
-    let y = -x;
-    let k = y.div_euclid(LN2_Q30);
-    let r = y - k * LN2_Q30;
-    let mut p = INV_FACT_Q30[10];
-    let mut n = 10;
-    while n > 0 {
-        n -= 1;
-        p = INV_FACT_Q30[n] + ((r * p) >> 30);
+    // m = floor(x / ln 2) by a multiplication, corrected by at most one.
+    let mut m = ((x as i128 * INV_LN2_Q62) >> 92) as i64;
+    let mut r = (m + 1) * LN2_Q30 - x;
+    if r <= 0 {
+        m += 1;
+        r += LN2_Q30;
+    } else if r > LN2_Q30 {
+        m -= 1;
+        r -= LN2_Q30;
     }
-    // k < 0 here.
-    round_shr_i64(p, (-k).min(63) as u32)
+    let c = &INV_FACT_Q30;
+    let q = |a: i64, b: i64| (a * b) >> 30;
+    let r2 = q(r, r);
+    let r4 = q(r2, r2);
+    let lo = (c[0] + q(c[1], r)) + q(r2, c[2] + q(c[3], r));
+    let hi = (c[4] + q(c[5], r)) + q(r2, c[6] + q(c[7], r)) + q(r4, c[8] + q(c[9], r));
+    let p = lo + q(r4, hi);
+    round_shr_i64(p, (m + 1).min(63) as u32)
 }
 
 /// Natural log of x > 0 given in Q62 (as a non-negative i128), result in Q62.
@@ -174,7 +187,7 @@ mod tests {
             let got = exp_neg_q30(x) as f64 / Q30_ONE as f64;
             let want = (-(x as f64) / Q30_ONE as f64).exp();
             assert!(
-                (got - want).abs() < 2.0f64.powi(-29),
+                (got - want).abs() < 2.0f64.powi(-25),
                 "x={x} got={got} want={want}"
             );
         }
