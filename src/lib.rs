@@ -4,6 +4,7 @@
 //! See ARCHITECTURE.md for the bird's-eye view and the invariants.
 
 pub mod field;
+pub mod fuel;
 pub mod grid;
 pub mod hash;
 pub mod num;

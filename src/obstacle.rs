@@ -1,15 +1,23 @@
-//! Obstacles (boxes and circles) and the elastic collisions of particles and vortex centres
-//! with them (SPEC 2.6 and 3.4).
+//! Obstacles (boxes and circles, static or moving along paths) and the elastic collisions of
+//! particles and vortex centres with them (SPEC 2.6, 3.4 and 7).
 //!
-//! A point that ends a step strictly inside an obstacle is mirrored across the nearest
-//! surface (its penetration reflected, as in an elastic bounce), and the normal component of
-//! its velocity, if it has one, is reversed when it points inwards. If the mirrored point is
-//! still inside some obstacle (overlapping obstacles, or a penetration deeper than the
-//! obstacle is thick), it is put on the nearest surface instead, and after a few rounds, back
-//! where it was at the start of the step; a point that started inside (a source inside an
-//! obstacle) and cannot get out is reported as trapped, and its owner removes it.
+//! Collisions are resolved in the obstacle's frame, where the obstacle stands still and the
+//! point moves from `prev - c_old` to `p - c_new`:
+//!
+//! - a point that ends strictly inside is mirrored across the nearest surface (its
+//!   penetration reflected, as in an elastic bounce);
+//! - a point that crossed the obstacle within the step (a fast point, or a fast obstacle
+//!   sweeping over it: no tunnelling) is reflected at the surface where it entered;
+//! - in both cases the velocity relative to the obstacle's is reflected (an obstacle of
+//!   infinite mass: the point takes the obstacle's velocity into account, the obstacle is
+//!   not affected).
+//!
+//! If the result is still inside some obstacle (overlapping obstacles), a few more rounds
+//! push it to the nearest surface; a point that cannot get out goes back where it started
+//! the step, and if that is inside too it is reported as trapped and its owner removes it.
 
 use crate::num::Real;
+use crate::path;
 use crate::scene::params::Shape;
 
 /// Strictly inside (the surface itself is outside).
@@ -29,6 +37,32 @@ pub fn inside<N: Real>(s: &Shape<N>, x: N, y: N) -> bool {
 
 pub fn inside_any<N: Real>(shapes: &[Shape<N>], x: N, y: N) -> bool {
     shapes.iter().any(|s| inside(s, x, y))
+}
+
+/// The centre of a shape.
+pub fn centre<N: Real>(s: &Shape<N>) -> (N, N) {
+    match *s {
+        Shape::Box { x0, y0, x1, y1 } => (x0.add(x1).mul_ratio(1, 2), y0.add(y1).mul_ratio(1, 2)),
+        Shape::Circle { x, y, .. } => (x, y),
+    }
+}
+
+/// The shape with its centre moved to the path's position at `step` (itself without a path).
+pub fn shape_at<N: Real>(s: &Shape<N>, keys: &[(u64, N, N)], step: u64) -> Shape<N> {
+    let Some((x, y)) = path::at(keys, step) else {
+        return *s;
+    };
+    let (cx, cy) = centre(s);
+    let (dx, dy) = (x.sub(cx), y.sub(cy));
+    match *s {
+        Shape::Box { x0, y0, x1, y1 } => Shape::Box {
+            x0: x0.add(dx),
+            y0: y0.add(dy),
+            x1: x1.add(dx),
+            y1: y1.add(dy),
+        },
+        Shape::Circle { r, r2, .. } => Shape::Circle { x, y, r, r2 },
+    }
 }
 
 /// The outward normal (unit, axis-aligned for boxes) and the penetration depth at a point
@@ -67,10 +101,9 @@ fn normal_depth<N: Real>(s: &Shape<N>, x: N, y: N) -> (N, N, N) {
     }
 }
 
-/// Moves the point to the surface of `s` along the normal, plus `extra` beyond it.
+/// Moves the point along the outward normal to `dist` beyond the surface.
 fn push_out<N: Real>(s: &Shape<N>, x: &mut N, y: &mut N, extra: N) -> (N, N) {
     let (nx, ny, depth) = normal_depth(s, *x, *y);
-    let dist = depth.add(extra);
     match *s {
         Shape::Box { x0, y0, x1, y1 } => {
             // Exactly on the face, then `extra` further: no rounding can leave it inside.
@@ -85,6 +118,7 @@ fn push_out<N: Real>(s: &Shape<N>, x: &mut N, y: &mut N, extra: N) -> (N, N) {
             }
         }
         Shape::Circle { .. } => {
+            let dist = depth.add(extra);
             *x = x.add(nx.mul(dist));
             *y = y.add(ny.mul(dist));
             // Rounding of the normal can leave it a unit inside: step outwards by units.
@@ -109,37 +143,171 @@ fn push_out<N: Real>(s: &Shape<N>, x: &mut N, y: &mut N, extra: N) -> (N, N) {
     (nx, ny)
 }
 
-/// Resolves a point against all obstacles. `prev` is where it was at the start of the step.
+/// num / den where the quotient lies in [-2, 2], else ±2 (a value outside [0, 1] that costs
+/// no division and cannot saturate).
+fn ratio<N: Real>(num: N, den: N) -> N {
+    let two = N::from_int(2);
+    if num.abs() <= den.abs().mul(two) {
+        num.div(den)
+    } else if (num < N::ZERO) != (den < N::ZERO) {
+        two.neg()
+    } else {
+        two
+    }
+}
+
+/// Where the segment a -> b (in the frame of `s`, centred on the origin) first enters the
+/// shape, for a start strictly outside: (t, normal), with t in [0, 1].
+fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
+    let (dx, dy) = (b.0.sub(a.0), b.1.sub(a.1));
+    match *s {
+        Shape::Box { x0, y0, x1, y1 } => {
+            let (hx, hy) = (x1.sub(x0).mul_ratio(1, 2), y1.sub(y0).mul_ratio(1, 2));
+            // Bounding boxes first: most segments stop here.
+            if a.0.max(b.0) <= hx.neg()
+                || a.0.min(b.0) >= hx
+                || a.1.max(b.1) <= hy.neg()
+                || a.1.min(b.1) >= hy
+            {
+                return None;
+            }
+            let slab = |p: N, d: N, h: N| -> Option<(N, N)> {
+                if d.is_zero() {
+                    return (p.abs() < h).then_some((N::from_int(-2), N::from_int(2)));
+                }
+                let t1 = ratio(h.neg().sub(p), d);
+                let t2 = ratio(h.sub(p), d);
+                Some((t1.min(t2), t1.max(t2)))
+            };
+            let (ex, xx) = slab(a.0, dx, hx)?;
+            let (ey, xy) = slab(a.1, dy, hy)?;
+            let (t_in, t_out) = (ex.max(ey), xx.min(xy));
+            if t_in >= t_out || t_in < N::ZERO || t_in > N::ONE {
+                return None;
+            }
+            let one = N::ONE;
+            Some(if ex >= ey {
+                (t_in, if dx > N::ZERO { one.neg() } else { one }, N::ZERO)
+            } else {
+                (t_in, N::ZERO, if dy > N::ZERO { one.neg() } else { one })
+            })
+        }
+        Shape::Circle { r, r2, .. } => {
+            if a.0.max(b.0) <= r.neg()
+                || a.0.min(b.0) >= r
+                || a.1.max(b.1) <= r.neg()
+                || a.1.min(b.1) >= r
+            {
+                return None;
+            }
+            let aa = dx.mul(dx).add(dy.mul(dy));
+            if aa.is_zero() {
+                return None;
+            }
+            let half_b = a.0.mul(dx).add(a.1.mul(dy));
+            let c = a.0.mul(a.0).add(a.1.mul(a.1)).sub(r2);
+            let disc = half_b.mul(half_b).sub(aa.mul(c));
+            if disc <= N::ZERO || half_b >= N::ZERO {
+                return None; // misses, or moving away
+            }
+            let t = ratio(half_b.neg().sub(disc.sqrt()), aa);
+            if t < N::ZERO || t > N::ONE {
+                return None;
+            }
+            let (ex, ey) = (a.0.add(dx.mul(t)), a.1.add(dy.mul(t)));
+            let d = ex.mul(ex).add(ey.mul(ey)).sqrt();
+            if d.is_zero() {
+                return None;
+            }
+            Some((t, ex.div(d), ey.div(d)))
+        }
+    }
+}
+
+/// Reflects the velocity's component along n when it points into the obstacle, relative to
+/// the obstacle's velocity u.
+fn reflect<N: Real>(v: &mut Option<(&mut N, &mut N)>, nx: N, ny: N, u: (N, N)) {
+    if let Some((vx, vy)) = v.as_mut() {
+        let (rx, ry) = (vx.sub(u.0), vy.sub(u.1));
+        let vn = rx.mul(nx).add(ry.mul(ny));
+        if vn < N::ZERO {
+            let two = vn.mul_ratio(2, 1);
+            **vx = rx.sub(two.mul(nx)).add(u.0);
+            **vy = ry.sub(two.mul(ny)).add(u.1);
+        }
+    }
+}
+
+/// Resolves a point against all obstacles, which moved from `old` to `new` this step (the
+/// same slice for static ones). `prev` is where the point was at the start of the step.
 /// Returns false if the point is trapped inside.
+#[allow(clippy::too_many_arguments)]
 pub fn collide<N: Real>(
-    shapes: &[Shape<N>],
+    old: &[Shape<N>],
+    new: &[Shape<N>],
     x: &mut N,
     y: &mut N,
     mut v: Option<(&mut N, &mut N)>,
     prev: (N, N),
+    dt: N,
 ) -> bool {
+    let velocity = |k: usize| -> (N, N) {
+        let (a, b) = (centre(&old[k]), centre(&new[k]));
+        if a == b {
+            (N::ZERO, N::ZERO)
+        } else {
+            (b.0.sub(a.0).div(dt), b.1.sub(a.1).div(dt))
+        }
+    };
     for round in 0..4 {
-        let Some(s) = shapes.iter().find(|s| inside(s, *x, *y)) else {
+        if let Some(k) = new.iter().position(|s| inside(s, *x, *y)) {
+            // Mirror: the penetration depth again beyond the surface; later rounds only reach
+            // the surface.
+            let s = &new[k];
+            let depth = normal_depth(s, *x, *y).2;
+            let extra = if round == 0 { depth } else { N::EPS };
+            let (nx, ny) = push_out(s, x, y, extra);
+            reflect(&mut v, nx, ny, velocity(k));
+            continue;
+        }
+        if round > 0 {
             return true;
-        };
-        // Mirror: the penetration depth again beyond the surface (elastic); later rounds only
-        // reach the surface.
-        let depth = normal_depth(s, *x, *y).2;
-        let extra = if round == 0 { depth } else { N::EPS };
-        let (nx, ny) = push_out(s, x, y, extra);
-        if let Some((vx, vy)) = v.as_mut() {
-            let vn = vx.mul(nx).add(vy.mul(ny));
-            if vn < N::ZERO {
-                let two = vn.mul_ratio(2, 1);
-                **vx = vx.sub(two.mul(nx));
-                **vy = vy.sub(two.mul(ny));
+        }
+        // Swept: did the point cross an obstacle within the step, in the obstacle's frame?
+        let mut first: Option<(N, usize, N, N)> = None;
+        for k in 0..new.len() {
+            let (co, cn) = (centre(&old[k]), centre(&new[k]));
+            let a = (prev.0.sub(co.0), prev.1.sub(co.1));
+            if inside(&old[k], prev.0, prev.1) {
+                continue;
+            }
+            let b = (x.sub(cn.0), y.sub(cn.1));
+            // The shape centred on the origin: the obstacle's own frame.
+            let local = shape_at(&new[k], &[(0, N::ZERO, N::ZERO)], 0);
+            if let Some((t, nx, ny)) = entry(&local, a, b) {
+                if first.is_none_or(|f| t < f.0) {
+                    first = Some((t, k, nx, ny));
+                }
             }
         }
+        let Some((t, k, nx, ny)) = first else {
+            return true;
+        };
+        let (co, cn) = (centre(&old[k]), centre(&new[k]));
+        let a = (prev.0.sub(co.0), prev.1.sub(co.1));
+        let b = (x.sub(cn.0), y.sub(cn.1));
+        let e = (a.0.add(b.0.sub(a.0).mul(t)), a.1.add(b.1.sub(a.1).mul(t)));
+        // Reflect what is left of the path at the entry point.
+        let r = (b.0.sub(e.0), b.1.sub(e.1));
+        let rn = r.0.mul(nx).add(r.1.mul(ny)).mul_ratio(2, 1);
+        *x = cn.0.add(e.0).add(r.0.sub(rn.mul(nx)));
+        *y = cn.1.add(e.1).add(r.1.sub(rn.mul(ny)));
+        reflect(&mut v, nx, ny, velocity(k));
     }
-    if !inside_any(shapes, *x, *y) {
+    if !inside_any(new, *x, *y) {
         return true;
     }
-    if !inside_any(shapes, prev.0, prev.1) {
+    if !inside_any(new, prev.0, prev.1) {
         *x = prev.0;
         *y = prev.1;
         if let Some((vx, vy)) = v.as_mut() {

@@ -139,6 +139,15 @@ impl Decimal {
         Some(if n < 0 { -q } else { q })
     }
 
+    /// self - other, exactly.
+    pub fn sub(self, other: Decimal) -> Decimal {
+        let s = self.scale.max(other.scale);
+        Decimal {
+            mant: self.mant * 10i128.pow(s - self.scale) - other.mant * 10i128.pow(s - other.scale),
+            scale: s,
+        }
+    }
+
     pub fn is_zero(self) -> bool {
         self.mant == 0
     }

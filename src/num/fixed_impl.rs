@@ -4,7 +4,7 @@
 //! written here on the raw integers so that its rounding and overflow rules are ours (see the
 //! module docs of [`crate::num`]): a wider integer holds every intermediate product.
 
-use super::qmath::{exp_neg_q30, exp_q62, ln_q62, round_shr_i128};
+use super::qmath::{exp_neg_q30, exp_q62, ln_q62, round_shr_i128, sin_cos_q62};
 use super::{sat, Decimal, Real};
 use crate::hash::StateHasher;
 
@@ -181,6 +181,14 @@ macro_rules! impl_fixed {
                         <$T>::MAX
                     }
                 }
+            }
+
+            fn sin_cos(self) -> (Self, Self) {
+                let (sn, cs) = sin_cos_q62((self.to_bits() as i128) << (62 - $F));
+                (
+                    sat_from_i128(round_shr_i128(sn, 62 - $F)),
+                    sat_from_i128(round_shr_i128(cs, 62 - $F)),
+                )
             }
 
             fn ln(self) -> Self {

@@ -94,6 +94,9 @@ impl Real for f64 {
     fn exp(self) -> Self {
         clamp(f64::exp(self))
     }
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
+    }
     fn ln(self) -> Self {
         if self <= 0.0 {
             sat::hit();

@@ -98,6 +98,8 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn exp(self) -> Self;
     /// ln(x) for x > 0 (saturates to -MAX for x <= 0, counted).
     fn ln(self) -> Self;
+    /// (sin x, cos x) of an angle in radians; exactly (0, 1) at 0.
+    fn sin_cos(self) -> (Self, Self);
     /// x^p for x > 0.
     fn powf(self, p: Self) -> Self {
         self.ln().mul(p).exp()

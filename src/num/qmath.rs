@@ -159,6 +159,38 @@ pub fn ln_q62(x: i128) -> Option<i128> {
     Some(e as i128 * LN2_Q62 + 2 * sum)
 }
 
+/// round(π/2 * 2^62).
+pub const HALF_PI_Q62: i128 = 7_244_019_458_077_122_842;
+
+/// (sin x, cos x) for x in Q62 (any sign), in Q62. Reduction by π/2 to r in [0, π/2), then
+/// Taylor series to degree 21 in Horner form (truncation below 2^-62). For rotations of
+/// moving fuel regions: a handful of calls per step.
+pub fn sin_cos_q62(x: i128) -> (i128, i128) {
+    let k = x.div_euclid(HALF_PI_Q62);
+    let r = x - k * HALF_PI_Q62;
+    let r2 = (r * r) >> 62;
+    // sin r = r (1 - r²/(2·3) (1 - r²/(4·5) (1 - ...)))
+    let mut s = Q62_ONE;
+    let mut n: i128 = 21;
+    while n > 1 {
+        s = Q62_ONE - ((r2 * s) >> 62) / (n * (n - 1));
+        n -= 2;
+    }
+    let sin = (r * s) >> 62;
+    let mut c = Q62_ONE;
+    let mut n: i128 = 22;
+    while n > 0 {
+        c = Q62_ONE - ((r2 * c) >> 62) / (n * (n - 1));
+        n -= 2;
+    }
+    match k.rem_euclid(4) {
+        0 => (sin, c),
+        1 => (c, -sin),
+        2 => (-sin, -c),
+        _ => (-c, sin),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,6 +223,21 @@ mod tests {
                 "x={x} got={got} want={want}"
             );
         }
+    }
+
+    #[test]
+    fn sin_cos_q62_matches_f64() {
+        let mut x = -20.0;
+        while x < 20.0 {
+            let (sn, cs) = sin_cos_q62(q62(x));
+            let (sn, cs) = (sn as f64 / Q62_ONE as f64, cs as f64 / Q62_ONE as f64);
+            assert!(
+                (sn - x.sin()).abs() < 1e-12 && (cs - x.cos()).abs() < 1e-12,
+                "x={x}"
+            );
+            x += 0.0173;
+        }
+        assert_eq!(sin_cos_q62(0), (0, Q62_ONE));
     }
 
     #[test]

@@ -15,7 +15,8 @@ pub fn remove_dead<N: Real>(ps: &mut Particles<N>, p: &Params<N>, keep: &mut Vec
         let (x, y) = (ps.x[i], ps.y[i]);
         let outside = x < N::ZERO || y < N::ZERO || x > p.width || y > p.height;
         let flame_done = ps.kind[i] == Kind::Flame
-            && (p.p.flame_death_temp.is_some_and(|t| ps.temp[i] < t)
+            // With a smoke temperature, cooling flames become smoke instead (rule (3)').
+            && (p.p.smoke_temp.is_none() && p.p.flame_death_temp.is_some_and(|t| ps.temp[i] < t)
                 || p.p.lifetime_steps.is_some_and(|l| ps.age[i] as u64 >= l));
         let alive = !(outside || flame_done);
         dead += !alive as u32;

@@ -470,6 +470,10 @@ impl<'a> Cx<'a> {
                         Some(f) => Some(self.val(f, &k("flame_death_temp"), Check::NonNegative)?),
                         None => None,
                     },
+                    smoke_temp: match &p.smoke_temp {
+                        Some(f) => Some(self.val(f, &k("smoke_temp"), Check::NonNegative)?),
+                        None => None,
+                    },
                     flame_lifetime_steps: match &p.flame_lifetime {
                         Some(f) => {
                             let t = self.val(f, &k("flame_lifetime"), Check::Positive)?;
@@ -503,6 +507,7 @@ impl<'a> Cx<'a> {
                 d1: Val::default_of("particles.D1", Decimal::ZERO),
                 flame_death_temp: None,
                 flame_lifetime_steps: None,
+                smoke_temp: None,
             },
         };
 
@@ -575,7 +580,15 @@ impl<'a> Cx<'a> {
         }
 
         let mut obstacles = Vec::new();
+        let mut obstacle_paths = Vec::new();
         for (i, o) in r.obstacles.iter().enumerate() {
+            let keys: Vec<_> = o.path.iter().map(|p| (&p.time, &p.x, &p.y)).collect();
+            obstacle_paths.push(self.keys(
+                &keys,
+                &format!("obstacle[{i}].path"),
+                &dt,
+                Check::Any,
+            )?);
             let k = |x: &str| format!("obstacle[{i}].{x}");
             let at = o.shape.span().start;
             let g = |f: &Option<raw::F>, n: &str, c: Check| -> Result<Val, SceneError> {
@@ -643,6 +656,10 @@ impl<'a> Cx<'a> {
                     Some(b) => self.int(b, "output.temp_bins", 1, MAX_BINS)? as u32,
                     None => 40,
                 },
+                fuel_every: match &o.fuel_every {
+                    Some(b) => self.int(b, "output.fuel_every", 1, MAX_STEPS)? as u32,
+                    None => 10,
+                },
             },
             None => OutputOpts {
                 radius_bins: 12,
@@ -650,8 +667,21 @@ impl<'a> Cx<'a> {
                 trace_particles: Trace::None,
                 trace_vortices: Trace::None,
                 temp_bins: 40,
+                fuel_every: 10,
             },
         };
+        let mut fuels: Vec<FuelRegion> = Vec::new();
+        for (i, f) in r.fuels.iter().enumerate() {
+            let region = self.fuel_region(f, i, &dt)?;
+            if fuels.iter().any(|o| o.name == region.name) {
+                return Err(self.err_loc(
+                    region.loc,
+                    &format!("fuel[{i}].name"),
+                    format!("two fuel regions are named `{}`", region.name),
+                ));
+            }
+            fuels.push(region);
+        }
 
         Ok(Scene {
             file: self.file.to_string(),
@@ -669,7 +699,213 @@ impl<'a> Cx<'a> {
             particles,
             sources,
             obstacles,
+            obstacle_paths,
+            fuels,
             output,
         })
+    }
+
+    fn fuel_region(&self, f: &raw::Fuel, i: usize, dt: &Val) -> Result<FuelRegion, SceneError> {
+        let key = format!("fuel[{i}]");
+        let k = |s: &str| format!("{key}.{s}");
+        let at = f.cell.span().start;
+        let cell = self.val(&f.cell, &k("cell"), Check::Positive)?;
+        let name = match &f.name {
+            Some(n) => n.get_ref().clone(),
+            None => format!("fuel{i}"),
+        };
+        // The shape: a box, rows of characters, or an image; as grid cells.
+        let given = [f.x_min.is_some(), f.mask.is_some(), f.image.is_some()];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(self.err_at(at, &key, "give exactly one shape: a box (x_min, y_min, x_max, y_max), `mask` rows, or an `image`"));
+        }
+        let (origin, nx, ny, cells) = if f.x_min.is_some() {
+            let g = |o: &Option<raw::F>, n: &str| -> Result<Val, SceneError> {
+                self.val(self.need(o, at, &k(n))?, &k(n), Check::Any)
+            };
+            let rect = Rect {
+                x_min: g(&f.x_min, "x_min")?,
+                y_min: g(&f.y_min, "y_min")?,
+                x_max: g(&f.x_max, "x_max")?,
+                y_max: g(&f.y_max, "y_max")?,
+            };
+            self.check_rect(&rect)?;
+            let span = |lo: &Val, hi: &Val| -> Result<u32, SceneError> {
+                let w = hi.d.sub(lo.d);
+                let n = w.div_round(cell.d).unwrap_or(0);
+                if !(1..=4096).contains(&n) {
+                    return Err(self.err_loc(
+                        hi.loc,
+                        &hi.key,
+                        format!(
+                            "the box is {n} cells of {} across: must be 1 to 4096",
+                            cell.d
+                        ),
+                    ));
+                }
+                Ok(n as u32)
+            };
+            let nx = span(&rect.x_min, &rect.x_max)?;
+            let ny = span(&rect.y_min, &rect.y_max)?;
+            let cells = (0..ny).flat_map(|y| (0..nx).map(move |x| (x, y))).collect();
+            ((rect.x_min, rect.y_min), nx, ny, cells)
+        } else {
+            let rows: Vec<String> = if let Some(m) = &f.mask {
+                m.iter().map(|r| r.get_ref().clone()).collect()
+            } else {
+                let img = f.image.as_ref().expect("checked");
+                self.image_rows(img, &k("image"))?
+            };
+            let ny = rows.len() as u32;
+            let nx = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0) as u32;
+            if ny == 0 || nx == 0 || nx > 4096 || ny > 4096 {
+                return Err(self.err_at(
+                    at,
+                    &k("mask"),
+                    "the shape must have 1 to 4096 rows and columns",
+                ));
+            }
+            let mut cells = Vec::new();
+            // The first row is the top one.
+            for (r, row) in rows.iter().enumerate().rev() {
+                let y = ny - 1 - r as u32;
+                for (x, ch) in row.chars().enumerate() {
+                    match ch {
+                        '#' => cells.push((x as u32, y)),
+                        '.' | ' ' => {}
+                        other => return Err(self.err_at(
+                            at,
+                            &k("mask"),
+                            format!(
+                                "unknown mask character `{other}` (`#` fuel, `.` or space empty)"
+                            ),
+                        )),
+                    }
+                }
+            }
+            let x = self.val(self.need(&f.x, at, &k("x"))?, &k("x"), Check::Any)?;
+            let y = self.val(self.need(&f.y, at, &k("y"))?, &k("y"), Check::Any)?;
+            cells.sort_by_key(|&(x, y)| (y, x));
+            ((x, y), nx, ny, cells)
+        };
+        let hot = match &f.hot {
+            Some(h) => {
+                let rect = Rect {
+                    x_min: self.val(&h.x_min, &k("hot.x_min"), Check::Any)?,
+                    y_min: self.val(&h.y_min, &k("hot.y_min"), Check::Any)?,
+                    x_max: self.val(&h.x_max, &k("hot.x_max"), Check::Any)?,
+                    y_max: self.val(&h.y_max, &k("hot.y_max"), Check::Any)?,
+                };
+                self.check_rect(&rect)?;
+                Some((rect, self.val(&h.temp, &k("hot.temp"), Check::NonNegative)?))
+            }
+            None => None,
+        };
+        let mut path: Vec<(u64, Val, Val, Val)> = Vec::new();
+        for (j, p) in f.path.iter().enumerate() {
+            let pk = format!("{key}.path[{j}]");
+            let t = self.val(&p.time, &format!("{pk}.time"), Check::NonNegative)?;
+            let step = self.steps_of(&t, dt, 0)?;
+            if path.last().is_some_and(|l| step <= l.0) {
+                return Err(self.err_loc(
+                    t.loc,
+                    &t.key,
+                    "keyframe times must increase (by at least one step)",
+                ));
+            }
+            path.push((
+                step,
+                self.val(&p.x, &format!("{pk}.x"), Check::Any)?,
+                self.val(&p.y, &format!("{pk}.y"), Check::Any)?,
+                self.opt(
+                    &p.angle,
+                    &format!("{pk}.angle"),
+                    "0",
+                    Check::Range(dec("-36000"), dec("36000")),
+                )?,
+            ));
+        }
+        Ok(FuelRegion {
+            name,
+            key: key.clone(),
+            loc: Loc::of_offset(self.src, at),
+            fuel: self.int(&f.fuel, &k("fuel"), 0, 1_000_000_000)? as u32,
+            temp: self.opt(&f.temp, &k("temp"), "0", Check::NonNegative)?,
+            ignition: self.val(&f.ignition, &k("ignition"), Check::Positive)?,
+            c_s: self.val(&f.c_s, &k("C_s"), Check::NonNegative)?,
+            h: self.val(&f.h, &k("h"), Check::NonNegative)?,
+            lambda: self.val(&f.lambda, &k("lambda"), Check::NonNegative)?,
+            c_v: self.val(&f.c_v, &k("c_v"), Check::Positive)?,
+            emit: match &f.emit {
+                Some(e) => self.int(e, &k("emit"), 0, 10_000)? as u32,
+                None => 1,
+            },
+            t0: self.opt(&f.t0, &k("T0"), "1", Check::NonNegative)?,
+            solid_when_extinguished: f
+                .solid_when_extinguished
+                .as_ref()
+                .is_some_and(|b| *b.get_ref()),
+            cell,
+            origin,
+            nx,
+            ny,
+            cells,
+            hot,
+            path,
+        })
+    }
+
+    /// Rows of a fuel mask from a PNG (dark pixels, luma below one half, are fuel), looked
+    /// up beside the scene file first, then from the working directory.
+    fn image_rows(&self, img: &raw::S, key: &str) -> Result<Vec<String>, SceneError> {
+        let at = img.span().start;
+        let rel = std::path::Path::new(img.get_ref());
+        let beside = std::path::Path::new(self.file)
+            .parent()
+            .map(|d| d.join(rel));
+        let path = beside
+            .filter(|p| p.exists())
+            .unwrap_or_else(|| rel.to_path_buf());
+        let fail = |m: String| self.err_at(at, key, m);
+        let file =
+            std::fs::File::open(&path).map_err(|e| fail(format!("{}: {e}", path.display())))?;
+        let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+        dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = dec
+            .read_info()
+            .map_err(|e| fail(format!("{}: {e}", path.display())))?;
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| fail(format!("{}: {e}", path.display())))?;
+        let (w, h) = (info.width as usize, info.height as usize);
+        if w > 4096 || h > 4096 {
+            return Err(fail(format!(
+                "{}: {w}x{h} is larger than 4096 cells",
+                path.display()
+            )));
+        }
+        let ch = info.color_type.samples();
+        Ok((0..h)
+            .map(|y| {
+                (0..w)
+                    .map(|x| {
+                        let p = &buf[(y * w + x) * ch..];
+                        let luma = if ch >= 3 {
+                            (p[0] as u32 * 3 + p[1] as u32 * 6 + p[2] as u32) / 10
+                        } else {
+                            p[0] as u32
+                        };
+                        let opaque =
+                            ch == 2 && p[1] >= 128 || ch == 4 && p[3] >= 128 || ch == 1 || ch == 3;
+                        if opaque && luma < 128 {
+                            '#'
+                        } else {
+                            '.'
+                        }
+                    })
+                    .collect()
+            })
+            .collect())
     }
 }

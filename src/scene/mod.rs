@@ -65,7 +65,42 @@ pub struct Scene {
     pub particles: ParticleConsts,
     pub sources: Vec<Source>,
     pub obstacles: Vec<Obstacle>,
+    /// Keyframes (step, x, y) of each obstacle's centre, parallel to `obstacles` (empty:
+    /// the obstacle does not move).
+    pub obstacle_paths: Vec<Vec<(u64, Val, Val)>>,
+    pub fuels: Vec<FuelRegion>,
     pub output: OutputOpts,
+}
+
+/// A fuel region (SPEC 4 and 7): square cells of side `cell` on a grid, kept as a graph
+/// (cells and their 4-neighbour adjacency) so that it can move along a path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FuelRegion {
+    pub name: String,
+    /// The key of the region's table, and its place, for messages.
+    pub key: String,
+    pub loc: Loc,
+    pub cell: Val,
+    pub fuel: u32,
+    pub temp: Val,
+    pub ignition: Val,
+    pub c_s: Val,
+    pub h: Val,
+    pub lambda: Val,
+    pub c_v: Val,
+    pub emit: u32,
+    pub t0: Val,
+    pub solid_when_extinguished: bool,
+    /// World position of the grid's corner (0, 0) at the start.
+    pub origin: (Val, Val),
+    pub nx: u32,
+    pub ny: u32,
+    /// Grid coordinates (ix, iy) of the cells, iy counted from the bottom, in row order.
+    pub cells: Vec<(u32, u32)>,
+    /// Cells whose centre lies in the box start at this temperature.
+    pub hot: Option<(Rect, Val)>,
+    /// Keyframes (step, x, y, angle in degrees) of the region's centre and rotation.
+    pub path: Vec<(u64, Val, Val, Val)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -127,6 +162,8 @@ pub struct ParticleConsts {
     pub flame_death_temp: Option<Val>,
     /// Lifetime in steps.
     pub flame_lifetime_steps: Option<u64>,
+    /// Rule (3)': flames below this temperature become smoke (instead of dying).
+    pub smoke_temp: Option<Val>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -194,4 +231,6 @@ pub struct OutputOpts {
     pub trace_particles: Trace,
     pub trace_vortices: Trace,
     pub temp_bins: u32,
+    /// Steps between rows of fuel.csv.
+    pub fuel_every: u32,
 }

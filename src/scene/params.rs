@@ -5,6 +5,7 @@
 //! sampling constants, dt-scaled rates) are computed here, once, in the same format.
 
 use super::*;
+use crate::fuel::FuelP;
 use crate::num::Real;
 use crate::particle::kernels::inv_square;
 use crate::rng;
@@ -23,7 +24,11 @@ pub struct Params<N: Real> {
     pub vortex_buoyancy: bool,
     pub p: ParticleP<N>,
     pub sources: Vec<SourceP<N>>,
+    /// Obstacles where they start.
     pub obstacles: Vec<Shape<N>>,
+    /// Keyframes of each obstacle's centre (empty: it does not move), parallel to `obstacles`.
+    pub obstacle_paths: Vec<Vec<(u64, N, N)>>,
+    pub fuels: Vec<FuelP<N>>,
     pub radius_edges: Vec<N>,
     pub output: OutputOpts,
 }
@@ -94,6 +99,7 @@ pub struct ParticleP<N: Real> {
     pub inv_d1_2: N,
     pub flame_death_temp: Option<N>,
     pub lifetime_steps: Option<u64>,
+    pub smoke_temp: Option<N>,
 }
 
 #[derive(Clone, Debug)]
@@ -120,7 +126,11 @@ pub enum Shape<N: Real> {
     Circle { x: N, y: N, r: N, r2: N },
 }
 
-fn cv<N: Real>(scene: &Scene, v: &Val) -> Result<N, SceneError> {
+/// Errors of the conversion are scene errors, at the value's line.
+pub type ParamError = SceneError;
+
+/// Converts one checked value to `N`, or says at its line that `N` cannot hold it.
+pub(crate) fn conv<N: Real>(scene: &Scene, v: &Val) -> Result<N, SceneError> {
     N::from_decimal(v.d).ok_or_else(|| SceneError {
         file: scene.file.clone(),
         line: v.loc.line,
@@ -146,7 +156,7 @@ pub fn min_dt<N: Real>() -> N {
 
 impl<N: Real> Params<N> {
     pub fn from_scene(sc: &Scene) -> Result<Params<N>, SceneError> {
-        let c = |v: &Val| cv::<N>(sc, v);
+        let c = |v: &Val| conv::<N>(sc, v);
         let dt = c(&sc.dt)?;
         if dt < min_dt::<N>() {
             return Err(SceneError {
@@ -255,6 +265,10 @@ impl<N: Real> Params<N> {
                 None => None,
             },
             lifetime_steps: pc.flame_lifetime_steps,
+            smoke_temp: match &pc.smoke_temp {
+                Some(v) => Some(c(v)?),
+                None => None,
+            },
         };
         let sources = sc
             .sources
@@ -306,6 +320,41 @@ impl<N: Real> Params<N> {
                 })
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
+        let obstacle_paths = sc
+            .obstacle_paths
+            .iter()
+            .map(|keys| {
+                keys.iter()
+                    .map(|(st, a, b)| Ok((*st, c(a)?, c(b)?)))
+                    .collect::<Result<Vec<_>, SceneError>>()
+            })
+            .collect::<Result<Vec<_>, SceneError>>()?;
+        let fuels = sc
+            .fuels
+            .iter()
+            .map(|r| FuelP::from_region(sc, r, dt))
+            .collect::<Result<Vec<_>, SceneError>>()?;
+        for (f, r) in fuels.iter().zip(&sc.fuels) {
+            let pose = f.pose_at(0);
+            for (k, o) in obstacles.iter().enumerate() {
+                let o = crate::obstacle::shape_at(o, &obstacle_paths[k], 0);
+                if let Some(i) = (0..f.cells.len()).find(|&i| overlaps(f, &pose, i, &o)) {
+                    let (x, y) = f.centre_world(&pose, i);
+                    return Err(SceneError {
+                        file: sc.file.clone(),
+                        line: r.loc.line,
+                        col: r.loc.col,
+                        key: r.key.clone(),
+                        msg: format!(
+                            "fuel region `{}` overlaps obstacle[{k}] at its start (cell at x = {:.3}, y = {:.3})",
+                            r.name,
+                            x.to_f64(),
+                            y.to_f64()
+                        ),
+                    });
+                }
+            }
+        }
         let radius_edges = match &sc.output.radius_edges {
             Some(e) => e.iter().map(c).collect::<Result<Vec<_>, _>>()?,
             None => {
@@ -342,9 +391,38 @@ impl<N: Real> Params<N> {
             p,
             sources,
             obstacles,
+            obstacle_paths,
+            fuels,
             radius_edges,
             output: sc.output.clone(),
         })
+    }
+}
+
+/// Whether cell i of a region (an unrotated square at its start) overlaps an obstacle's
+/// interior: the square's centre and corners, and the obstacle's nearest point, are tested.
+fn overlaps<N: Real>(
+    f: &FuelP<N>,
+    pose: &crate::fuel::geometry::Pose<N>,
+    i: usize,
+    o: &Shape<N>,
+) -> bool {
+    let (cx, cy) = f.centre_world(pose, i);
+    let h = f.l.mul_ratio(1, 2);
+    let (x0, y0, x1, y1) = (cx.sub(h), cy.sub(h), cx.add(h), cy.add(h));
+    match *o {
+        Shape::Box {
+            x0: a,
+            y0: b,
+            x1: c,
+            y1: d,
+        } => x0 < c && a < x1 && y0 < d && b < y1,
+        Shape::Circle { x, y, r2, .. } => {
+            let nx = x.max(x0).min(x1);
+            let ny = y.max(y0).min(y1);
+            let (dx, dy) = (nx.sub(x), ny.sub(y));
+            dx.mul(dx).add(dy.mul(dy)) < r2
+        }
     }
 }
 

@@ -25,6 +25,8 @@ pub struct Scene {
     pub sources: Vec<Source>,
     #[serde(default, rename = "obstacle")]
     pub obstacles: Vec<Obstacle>,
+    #[serde(default, rename = "fuel")]
+    pub fuels: Vec<Fuel>,
     pub output: Option<Output>,
 }
 
@@ -117,6 +119,7 @@ pub struct Particles {
     pub d1: Option<F>,
     pub flame_death_temp: Option<F>,
     pub flame_lifetime: Option<F>,
+    pub smoke_temp: Option<F>,
 }
 
 #[derive(Deserialize)]
@@ -158,6 +161,57 @@ pub struct Obstacle {
     pub y_min: Option<F>,
     pub x_max: Option<F>,
     pub y_max: Option<F>,
+    #[serde(default)]
+    pub path: Vec<PathKey>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fuel {
+    pub name: Option<S>,
+    pub cell: F,
+    pub fuel: I,
+    pub temp: Option<F>,
+    pub ignition: F,
+    #[serde(rename = "C_s")]
+    pub c_s: F,
+    pub h: F,
+    pub lambda: F,
+    pub c_v: F,
+    pub emit: Option<I>,
+    #[serde(rename = "T0")]
+    pub t0: Option<F>,
+    pub solid_when_extinguished: Option<B>,
+    pub x_min: Option<F>,
+    pub y_min: Option<F>,
+    pub x_max: Option<F>,
+    pub y_max: Option<F>,
+    pub mask: Option<Vec<S>>,
+    pub image: Option<S>,
+    pub x: Option<F>,
+    pub y: Option<F>,
+    pub hot: Option<Hot>,
+    #[serde(default)]
+    pub path: Vec<PoseKey>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hot {
+    pub x_min: F,
+    pub y_min: F,
+    pub x_max: F,
+    pub y_max: F,
+    pub temp: F,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseKey {
+    pub time: F,
+    pub x: F,
+    pub y: F,
+    pub angle: Option<F>,
 }
 
 #[derive(Deserialize)]
@@ -168,4 +222,5 @@ pub struct Output {
     pub trace_particles: Option<Spanned<toml::Value>>,
     pub trace_vortices: Option<Spanned<toml::Value>>,
     pub temp_bins: Option<I>,
+    pub fuel_every: Option<I>,
 }

@@ -9,6 +9,7 @@ mod vortices;
 pub use particles::Particles;
 pub use vortices::{NewVortex, Phase, Vortices};
 
+use crate::fuel::FuelState;
 use crate::hash::StateHasher;
 use crate::num::Real;
 use crate::rng::Stream;
@@ -25,6 +26,10 @@ pub struct World<N: Real> {
     pub birth_rng: Stream,
     /// One per source, in scene order.
     pub source_rngs: Vec<Stream>,
+    /// Fuel and temperature of each fuel region's cells, in scene order.
+    pub fuels: Vec<FuelState<N>>,
+    /// One per fuel region (where its burning cells emit).
+    pub fuel_rngs: Vec<Stream>,
 }
 
 impl<N: Real> World<N> {
@@ -42,11 +47,18 @@ impl<N: Real> World<N> {
         for r in &self.source_rngs {
             r.hash_into(&mut h);
         }
+        h.write_len(self.fuels.len());
+        for f in &self.fuels {
+            f.hash_into(&mut h);
+        }
+        for r in &self.fuel_rngs {
+            r.hash_into(&mut h);
+        }
         h.finish()
     }
 }
 
-pub(crate) fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
+pub fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
     h.write_len(v.len());
     for x in v {
         x.hash_bytes(h);

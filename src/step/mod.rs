@@ -5,13 +5,16 @@ pub mod plan;
 pub use plan::{Pass, Plan};
 
 use crate::field::{self, FieldView};
+use crate::fuel::geometry::Pose;
+use crate::fuel::{self as fuelmod, collide::Hit, FuelState};
 use crate::grid::Grid;
 use crate::num::{sat, Real};
 use crate::obstacle;
 use crate::particle::interaction::{self, Sums, Wanted};
 use crate::particle::{death, emission, motion};
 use crate::rng::{Stream, STREAM_VORTEX_BIRTHS};
-use crate::scene::params::Params;
+use crate::scene::params::{Params, Shape};
+use crate::scene::Kind;
 use crate::state::{Particles, Vortices, World};
 use crate::vortex::{life, motion as vmotion};
 use rayon::prelude::*;
@@ -40,6 +43,16 @@ struct Scratch<N: Real> {
     keep: Vec<bool>,
     prev_x: Vec<N>,
     prev_y: Vec<N>,
+    /// Obstacles at the start and at the end of the step.
+    shapes_old: Vec<Shape<N>>,
+    shapes_new: Vec<Shape<N>>,
+    /// Fuel regions' poses at the start and at the end of the step.
+    poses_old: Vec<Pose<N>>,
+    poses_new: Vec<Pose<N>>,
+    /// Σ T_p of the flame particles that hit each fuel cell this step.
+    hits: Vec<Vec<N::Acc>>,
+    hit_sums: Vec<N>,
+    heat_acc: Vec<N::Acc>,
 }
 
 pub struct Engine<N: Real> {
@@ -72,6 +85,12 @@ impl<N: Real> Engine<N> {
                 .iter()
                 .map(|s| Stream::new(params.seed, s.stream))
                 .collect(),
+            fuels: params.fuels.iter().map(FuelState::new).collect(),
+            fuel_rngs: params
+                .fuels
+                .iter()
+                .map(|f| Stream::new(params.seed, f.stream))
+                .collect(),
         };
         let mut scratch = Scratch {
             view: FieldView::new(),
@@ -84,6 +103,17 @@ impl<N: Real> Engine<N> {
             keep: Vec::new(),
             prev_x: Vec::new(),
             prev_y: Vec::new(),
+            shapes_old: params.obstacles.clone(),
+            shapes_new: params.obstacles.clone(),
+            poses_old: params.fuels.iter().map(|f| f.pose_at(0)).collect(),
+            poses_new: params.fuels.iter().map(|f| f.pose_at(0)).collect(),
+            hits: params
+                .fuels
+                .iter()
+                .map(|f| vec![N::ACC_ZERO; f.cells.len()])
+                .collect(),
+            hit_sums: Vec::new(),
+            heat_acc: Vec::new(),
         };
         if plan.has(Pass::Grid) {
             let range = params.p.d.max(params.p.d1).max(N::EPS);
@@ -117,9 +147,35 @@ impl<N: Real> Engine<N> {
         rep
     }
 
+    /// Obstacles and fuel regions where they are at `step` (for a scene's moving bodies).
+    pub fn obstacles_at(&self, step: u64) -> Vec<Shape<N>> {
+        let p = &self.params;
+        (0..p.obstacles.len())
+            .map(|k| obstacle::shape_at(&p.obstacles[k], &p.obstacle_paths[k], step))
+            .collect()
+    }
+
+    /// Places the moving bodies at the start and the end of this step.
+    fn place_bodies(&mut self) {
+        let (s, p, sc) = (self.world.step, &self.params, &mut self.scratch);
+        if p.obstacle_paths.iter().any(|k| !k.is_empty()) {
+            for k in 0..p.obstacles.len() {
+                sc.shapes_old[k] = obstacle::shape_at(&p.obstacles[k], &p.obstacle_paths[k], s);
+                sc.shapes_new[k] = obstacle::shape_at(&p.obstacles[k], &p.obstacle_paths[k], s + 1);
+            }
+        }
+        for (r, f) in p.fuels.iter().enumerate() {
+            if f.moves() {
+                sc.poses_old[r] = f.pose_at(s);
+                sc.poses_new[r] = f.pose_at(s + 1);
+            }
+        }
+    }
+
     fn step_inner(&mut self) -> StepReport {
         let mut rep = StepReport::default();
         let mut worker_sats = 0u64;
+        self.place_bodies();
 
         if let Some(d) = self.timed(Pass::VortexLife, |e| {
             life::grow_decay_die(&mut e.world.vortices, &mut e.scratch.keep)
@@ -138,6 +194,23 @@ impl<N: Real> Engine<N> {
             rep.vortex_births += n;
         }
         if let Some(n) = self.timed(Pass::Emission, |e| emission::emit(&mut e.world, &e.params)) {
+            rep.particle_births += n;
+        }
+        if let Some(n) = self.timed(Pass::FuelEmission, |e| {
+            let w = &mut e.world;
+            let mut n = 0;
+            for (r, f) in e.params.fuels.iter().enumerate() {
+                n += fuelmod::emit::emit(
+                    f,
+                    &mut w.fuels[r],
+                    &e.scratch.poses_old[r],
+                    &mut w.fuel_rngs[r],
+                    &mut w.particles,
+                    &mut w.next_particle_id,
+                );
+            }
+            n
+        }) {
             rep.particle_births += n;
         }
         self.timed(Pass::FieldView, |e| e.scratch.view.build(&e.world.vortices));
@@ -224,40 +297,75 @@ impl<N: Real> Engine<N> {
             motion::advance(ps, &e.params.p, e.params.dt, &inputs);
         });
         if let Some(d) = self.timed(Pass::VortexMotion, |e| {
-            let collide = !e.params.obstacles.is_empty();
+            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+            let fuels = &w.fuels;
+            let (so, sn, po, pn) = (&sc.shapes_old, &sc.shapes_new, &sc.poses_old, &sc.poses_new);
+            let solid = !p.obstacles.is_empty() || !p.fuels.is_empty();
+            let mut collide = |x: &mut N, y: &mut N, prev: (N, N)| {
+                !solid || resolve(p, fuels, so, sn, po, pn, x, y, None, prev, None)
+            };
             vmotion::advance(
-                &mut e.world.vortices,
-                &e.params,
-                &e.scratch.vort_vx,
-                &e.scratch.vort_vy,
-                collide,
-                &mut e.scratch.keep,
+                &mut w.vortices,
+                p,
+                &sc.vort_vx,
+                &sc.vort_vy,
+                &mut collide,
+                &mut sc.keep,
             )
         }) {
             rep.vortex_deaths += d;
         }
         let mut trapped = 0;
         self.timed(Pass::Collisions, |e| {
-            let ps = &mut e.world.particles;
-            e.scratch.keep.clear();
+            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+            let ps = &mut w.particles;
+            sc.keep.clear();
+            for h in sc.hits.iter_mut() {
+                h.iter_mut().for_each(|a| *a = N::ACC_ZERO);
+            }
             for i in 0..ps.len() {
-                let prev = (e.scratch.prev_x[i], e.scratch.prev_y[i]);
-                let (x, rest) = (&mut ps.x[i], &mut ps.y[i]);
-                let ok = obstacle::collide(
-                    &e.params.obstacles,
-                    x,
-                    rest,
+                let prev = (sc.prev_x[i], sc.prev_y[i]);
+                let heat = (ps.kind[i] == Kind::Flame).then_some((&mut sc.hits, ps.temp[i]));
+                let ok = resolve(
+                    p,
+                    &w.fuels,
+                    &sc.shapes_old,
+                    &sc.shapes_new,
+                    &sc.poses_old,
+                    &sc.poses_new,
+                    &mut ps.x[i],
+                    &mut ps.y[i],
                     Some((&mut ps.vx[i], &mut ps.vy[i])),
                     prev,
+                    heat,
                 );
                 trapped += !ok as u32;
-                e.scratch.keep.push(ok);
+                sc.keep.push(ok);
             }
             if trapped > 0 {
-                ps.retain(&e.scratch.keep);
+                ps.retain(&sc.keep);
             }
         });
         rep.particle_deaths += trapped;
+        self.timed(Pass::FuelHeat, |e| {
+            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+            for (r, f) in p.fuels.iter().enumerate() {
+                sc.hit_sums.clear();
+                sc.hit_sums
+                    .extend(sc.hits[r].iter().map(|&a| N::acc_finish(a)));
+                fuelmod::heat::update(f, &mut w.fuels[r], &sc.hit_sums, &mut sc.heat_acc);
+            }
+        });
+        self.timed(Pass::Smoke, |e| {
+            if let Some(t) = e.params.p.smoke_temp {
+                let ps = &mut e.world.particles;
+                for i in 0..ps.len() {
+                    if ps.kind[i] == Kind::Flame && ps.temp[i] < t {
+                        ps.kind[i] = Kind::Smoke;
+                    }
+                }
+            }
+        });
         if let Some(d) = self.timed(Pass::Deaths, |e| {
             death::remove_dead(&mut e.world.particles, &e.params, &mut e.scratch.keep)
         }) {
@@ -267,4 +375,67 @@ impl<N: Real> Engine<N> {
         self.world.step += 1;
         rep
     }
+}
+
+/// Resolves a point against the obstacles and the solid fuel cells, a few rounds, since
+/// leaving one may put it into another. `heat`, for a flame particle, collects its
+/// temperature into the cells it hits. Returns false if the point is trapped.
+#[allow(clippy::too_many_arguments)]
+fn resolve<N: Real>(
+    p: &Params<N>,
+    fuels: &[FuelState<N>],
+    shapes_old: &[Shape<N>],
+    shapes_new: &[Shape<N>],
+    poses_old: &[Pose<N>],
+    poses_new: &[Pose<N>],
+    x: &mut N,
+    y: &mut N,
+    mut v: Option<(&mut N, &mut N)>,
+    prev: (N, N),
+    mut heat: Option<(&mut Vec<Vec<N::Acc>>, N)>,
+) -> bool {
+    for _ in 0..3 {
+        if !shapes_new.is_empty() {
+            let vv = v.as_mut().map(|(a, b)| (&mut **a, &mut **b));
+            if !obstacle::collide(shapes_old, shapes_new, x, y, vv, prev, p.dt) {
+                return false;
+            }
+        }
+        let mut hit = false;
+        for (r, f) in p.fuels.iter().enumerate() {
+            let vv = v.as_mut().map(|(a, b)| (&mut **a, &mut **b));
+            match fuelmod::collide::collide(
+                f,
+                &fuels[r],
+                &poses_old[r],
+                &poses_new[r],
+                x,
+                y,
+                vv,
+                prev,
+                p.dt,
+            ) {
+                Hit::Clear => {}
+                Hit::Cell(c) => {
+                    hit = true;
+                    if let Some((hits, t)) = heat.as_mut() {
+                        let a = &mut hits[r][c as usize];
+                        *a = N::acc_add(*a, *t);
+                    }
+                    // One hit per particle and step heats a cell.
+                    heat = None;
+                }
+                Hit::Trapped => return false,
+            }
+        }
+        if !hit {
+            break;
+        }
+    }
+    let in_fuel = p
+        .fuels
+        .iter()
+        .enumerate()
+        .any(|(r, f)| fuelmod::collide::inside(f, &fuels[r], &poses_new[r], *x, *y));
+    !(in_fuel || obstacle::inside_any(shapes_new, *x, *y))
 }

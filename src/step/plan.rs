@@ -5,7 +5,7 @@
 //!
 //! 1. `vortex-life`     growth (3), decay (4) and death of existing vortices
 //! 2. `vortex-births`   random births (2); `scripted-vortices` the scene's own at their step
-//! 3. `emission`        sources emit particles at T0
+//! 3. `emission`        sources emit particles at T0; `fuel-emission` burning fuel cells emit
 //! 4. `field-view`      per-vortex constants of eq. (1) for this step
 //! 5. `grid`            neighbour grid over the particles at x(t)
 //! 6. `particle-field`  field velocity u(x(t)) at every particle
@@ -13,8 +13,11 @@
 //! 8. `vortex-velocity` field and buoyancy at each vortex centre at t
 //! 9. `particle-motion` Euler step (5)-(8), (10) for every particle
 //! 10. `vortex-motion`  centres move; out of the domain they die; obstacles bounce them
-//! 11. `collisions`     particles bounce off obstacles
-//! 12. `deaths`         flames below their death temperature or past their lifetime, and all
+//! 11. `collisions`     particles bounce off obstacles (static or moving) and solid fuel cells;
+//!     flame particles that hit a fuel cell heat it
+//! 12. `fuel-heat`      eq. (14) for every fuel cell
+//! 13. `smoke`          rule (3)': flames below the smoke temperature become smoke
+//! 14. `deaths`         flames below their death temperature or past their lifetime, and all
 //!     particles outside the domain, are removed
 
 use crate::num::Real;
@@ -26,6 +29,7 @@ pub enum Pass {
     VortexBirths,
     ScriptedVortices,
     Emission,
+    FuelEmission,
     FieldView,
     Grid,
     ParticleField,
@@ -34,15 +38,18 @@ pub enum Pass {
     ParticleMotion,
     VortexMotion,
     Collisions,
+    FuelHeat,
+    Smoke,
     Deaths,
 }
 
 impl Pass {
-    pub const ALL: [Pass; 13] = [
+    pub const ALL: [Pass; 16] = [
         Pass::VortexLife,
         Pass::VortexBirths,
         Pass::ScriptedVortices,
         Pass::Emission,
+        Pass::FuelEmission,
         Pass::FieldView,
         Pass::Grid,
         Pass::ParticleField,
@@ -51,6 +58,8 @@ impl Pass {
         Pass::ParticleMotion,
         Pass::VortexMotion,
         Pass::Collisions,
+        Pass::FuelHeat,
+        Pass::Smoke,
         Pass::Deaths,
     ];
 
@@ -60,6 +69,7 @@ impl Pass {
             Pass::VortexBirths => "vortex-births",
             Pass::ScriptedVortices => "scripted-vortices",
             Pass::Emission => "emission",
+            Pass::FuelEmission => "fuel-emission",
             Pass::FieldView => "field-view",
             Pass::Grid => "grid",
             Pass::ParticleField => "particle-field",
@@ -68,6 +78,8 @@ impl Pass {
             Pass::ParticleMotion => "particle-motion",
             Pass::VortexMotion => "vortex-motion",
             Pass::Collisions => "collisions",
+            Pass::FuelHeat => "fuel-heat",
+            Pass::Smoke => "smoke",
             Pass::Deaths => "deaths",
         }
     }
@@ -105,7 +117,9 @@ impl Plan {
 
     fn build<N: Real>(p: &Params<N>, all: bool) -> Plan {
         let vortices = p.random.is_some() || !p.scripted.is_empty();
-        let particles = p.sources.iter().any(|s| s.rate > 0);
+        let fuel = !p.fuels.is_empty();
+        let fuel_emits = p.fuels.iter().any(|f| f.emit > 0 && f.init_fuel > 0);
+        let particles = p.sources.iter().any(|s| s.rate > 0) || fuel_emits;
         let wind = p.wind.as_ref().is_some_and(|w| {
             !w.vx.is_zero()
                 || !w.vy.is_zero()
@@ -119,7 +133,7 @@ impl Plan {
                 && p.vortex_buoyancy
                 && !p.p.h.is_zero()
                 && !p.p.beta.is_zero());
-        let obstacles = !p.obstacles.is_empty();
+        let obstacles = !p.obstacles.is_empty() || fuel;
         let mut passes = Vec::new();
         let mut add = |on: bool, pass: Pass, why: &str| {
             if on || all {
@@ -137,7 +151,16 @@ impl Plan {
             Pass::ScriptedVortices,
             "[[vortices.scripted]] is set",
         );
-        add(particles, Pass::Emission, "a source emits particles");
+        add(
+            p.sources.iter().any(|s| s.rate > 0),
+            Pass::Emission,
+            "a source emits particles",
+        );
+        add(
+            fuel_emits,
+            Pass::FuelEmission,
+            "burning fuel cells emit flame particles",
+        );
         add(vortices, Pass::FieldView, "the scene has vortices");
         add(
             heat || force || vortex_buoyancy,

@@ -7,7 +7,6 @@
 
 use crate::field::FieldView;
 use crate::num::{sat, Real};
-use crate::obstacle;
 use crate::particle::interaction::{heat_at, Neighbours};
 use crate::scene::params::Params;
 use crate::state::{Particles, Vortices};
@@ -51,14 +50,15 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
         .sum()
 }
 
-/// Moves the centres, bounces them off obstacles and removes those that left the domain;
-/// returns how many died.
+/// Moves the centres, bounces them off obstacles (`collide` resolves a centre against them
+/// and says whether it got out) and removes those that left the domain; returns how many
+/// died.
 pub fn advance<N: Real>(
     v: &mut Vortices<N>,
     p: &Params<N>,
     vx: &[N],
     vy: &[N],
-    collide: bool,
+    collide: &mut impl FnMut(&mut N, &mut N, (N, N)) -> bool,
     keep: &mut Vec<bool>,
 ) -> u32 {
     keep.clear();
@@ -67,10 +67,7 @@ pub fn advance<N: Real>(
         let prev = (v.x[i], v.y[i]);
         v.x[i] = v.x[i].add(vx[i].mul(p.dt));
         v.y[i] = v.y[i].add(vy[i].mul(p.dt));
-        let mut alive = true;
-        if collide {
-            alive = obstacle::collide(&p.obstacles, &mut v.x[i], &mut v.y[i], None, prev);
-        }
+        let mut alive = collide(&mut v.x[i], &mut v.y[i], prev);
         let (x, y) = (v.x[i], v.y[i]);
         if x < N::ZERO || y < N::ZERO || x > p.width || y > p.height {
             alive = false;
