@@ -224,6 +224,34 @@ fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
     }
 }
 
+/// The first obstacle the point's path enters within the step, in each obstacle's frame
+/// (from `prev - c_old` to `p - c_new`), for a point that started outside it:
+/// (t, obstacle, normal).
+fn first_entry<N: Real>(
+    old: &[Shape<N>],
+    new: &[Shape<N>],
+    p: (N, N),
+    prev: (N, N),
+) -> Option<(N, usize, N, N)> {
+    let mut first: Option<(N, usize, N, N)> = None;
+    for k in 0..new.len() {
+        if inside(&old[k], prev.0, prev.1) {
+            continue;
+        }
+        let (co, cn) = (centre(&old[k]), centre(&new[k]));
+        let a = (prev.0.sub(co.0), prev.1.sub(co.1));
+        let b = (p.0.sub(cn.0), p.1.sub(cn.1));
+        // The shape centred on the origin: the obstacle's own frame.
+        let local = shape_at(&new[k], &[(0, N::ZERO, N::ZERO)], 0);
+        if let Some((t, nx, ny)) = entry(&local, a, b) {
+            if first.is_none_or(|f| t < f.0) {
+                first = Some((t, k, nx, ny));
+            }
+        }
+    }
+    first
+}
+
 /// Reflects the velocity's component along n when it points into the obstacle, relative to
 /// the obstacle's velocity u.
 fn reflect<N: Real>(v: &mut Option<(&mut N, &mut N)>, nx: N, ny: N, u: (N, N)) {
@@ -260,48 +288,33 @@ pub fn collide<N: Real>(
         }
     };
     for round in 0..4 {
-        if let Some(k) = new.iter().position(|s| inside(s, *x, *y)) {
-            // Mirror: the penetration depth again beyond the surface; later rounds only reach
-            // the surface.
-            let s = &new[k];
-            let depth = normal_depth(s, *x, *y).2;
-            let extra = if round == 0 { depth } else { N::EPS };
-            let (nx, ny) = push_out(s, x, y, extra);
-            reflect(&mut v, nx, ny, velocity(k));
-            continue;
-        }
-        if round > 0 {
-            return true;
-        }
-        // Swept: did the point cross an obstacle within the step, in the obstacle's frame?
-        let mut first: Option<(N, usize, N, N)> = None;
-        for k in 0..new.len() {
-            let (co, cn) = (centre(&old[k]), centre(&new[k]));
-            let a = (prev.0.sub(co.0), prev.1.sub(co.1));
-            if inside(&old[k], prev.0, prev.1) {
+        // First the path in each obstacle's frame: where did the point enter it? This decides
+        // the side for a point that ends inside a moving obstacle, and catches one that
+        // crossed it within the step.
+        if round == 0 {
+            if let Some((t, k, nx, ny)) = first_entry(old, new, (*x, *y), prev) {
+                let (co, cn) = (centre(&old[k]), centre(&new[k]));
+                let a = (prev.0.sub(co.0), prev.1.sub(co.1));
+                let b = (x.sub(cn.0), y.sub(cn.1));
+                let e = (a.0.add(b.0.sub(a.0).mul(t)), a.1.add(b.1.sub(a.1).mul(t)));
+                // Reflect what is left of the path at the entry point.
+                let r = (b.0.sub(e.0), b.1.sub(e.1));
+                let rn = r.0.mul(nx).add(r.1.mul(ny)).mul_ratio(2, 1);
+                *x = cn.0.add(e.0).add(r.0.sub(rn.mul(nx)));
+                *y = cn.1.add(e.1).add(r.1.sub(rn.mul(ny)));
+                reflect(&mut v, nx, ny, velocity(k));
                 continue;
             }
-            let b = (x.sub(cn.0), y.sub(cn.1));
-            // The shape centred on the origin: the obstacle's own frame.
-            let local = shape_at(&new[k], &[(0, N::ZERO, N::ZERO)], 0);
-            if let Some((t, nx, ny)) = entry(&local, a, b) {
-                if first.is_none_or(|f| t < f.0) {
-                    first = Some((t, k, nx, ny));
-                }
-            }
         }
-        let Some((t, k, nx, ny)) = first else {
+        let Some(k) = new.iter().position(|s| inside(s, *x, *y)) else {
             return true;
         };
-        let (co, cn) = (centre(&old[k]), centre(&new[k]));
-        let a = (prev.0.sub(co.0), prev.1.sub(co.1));
-        let b = (x.sub(cn.0), y.sub(cn.1));
-        let e = (a.0.add(b.0.sub(a.0).mul(t)), a.1.add(b.1.sub(a.1).mul(t)));
-        // Reflect what is left of the path at the entry point.
-        let r = (b.0.sub(e.0), b.1.sub(e.1));
-        let rn = r.0.mul(nx).add(r.1.mul(ny)).mul_ratio(2, 1);
-        *x = cn.0.add(e.0).add(r.0.sub(rn.mul(nx)));
-        *y = cn.1.add(e.1).add(r.1.sub(rn.mul(ny)));
+        // Mirror through the nearest surface: the penetration depth again beyond it; later
+        // rounds only reach the surface.
+        let s = &new[k];
+        let depth = normal_depth(s, *x, *y).2;
+        let extra = if round == 0 { depth } else { N::EPS };
+        let (nx, ny) = push_out(s, x, y, extra);
         reflect(&mut v, nx, ny, velocity(k));
     }
     if !inside_any(new, *x, *y) {

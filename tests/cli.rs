@@ -37,7 +37,7 @@ fn run_writes_every_output() {
     let mut lines = stats.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,hash"
+        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,fuel_unburnt,fuel_burning,fuel_extinguished,fuel_left,fuel_temp_min,fuel_temp_mean,fuel_temp_max,fuel_front,hash"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 30);
@@ -113,6 +113,46 @@ fn run_writes_every_output() {
         .filter(|e| e.file_name().to_string_lossy().contains("partial"))
         .collect();
     assert!(leftovers.is_empty());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_fuel_scene_writes_fuel_csv_and_its_plots() {
+    let d = tmp("fuel");
+    let out = d.join("board");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/board.toml");
+    let o = kaen(&[
+        "run",
+        scene,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--steps",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fuel = std::fs::read_to_string(out.join("fuel.csv")).unwrap();
+    let mut lines = fuel.lines();
+    assert_eq!(lines.next(), Some("step,cell,x,y,state,fuel,temp"));
+    // fuel_every = 20: steps 20 and 40, 200 cells each.
+    assert_eq!(lines.count(), 2 * 200);
+    assert!(fuel.contains(",burning,"));
+    for plot in [
+        "fuel_states.png",
+        "fuel_front.png",
+        "fuel_temp_00010.png",
+        "fuel_temp_00040.png",
+    ] {
+        assert!(out.join("plots").join(plot).exists(), "{plot}");
+    }
+    let o = kaen(&["run", scene, "--explain"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("fuel-emission")
+            && text.contains("fuel-heat")
+            && text.contains("not run:")
+            && text.contains("smoke")
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

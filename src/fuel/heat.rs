@@ -37,9 +37,9 @@ pub fn update<N: Real>(p: &FuelP<N>, s: &mut FuelState<N>, hits: &[N], acc: &mut
             }
         }
     }
-    for i in 0..n {
+    for (i, &a) in acc.iter().enumerate() {
         if s.active(i as u32) {
-            s.temp[i] = s.temp[i].add(N::acc_finish(acc[i]));
+            s.temp[i] = s.temp[i].add(N::acc_finish(a));
         }
     }
 }

@@ -183,13 +183,29 @@ impl<N: Real> FuelP<N> {
             .iter()
             .map(|(s, x, y, a)| Ok((*s, c(x)?, c(y)?, c(a)?.mul(deg))))
             .collect::<Result<Vec<_>, ParamError>>()?;
+        let kappa = c(&r.lambda)?.mul(dt).div(cap);
+        let eta = c(&r.h)?.mul(dt).div(c(&r.c_v)?.mul(l));
+        // The explicit update is stable (no cell overshoots its neighbours) only while
+        // 4 κ + 4 η <= 1; beyond, refuse rather than oscillate.
+        if kappa.add(eta).mul_ratio(4, 1) > N::ONE {
+            return Err(crate::scene::SceneError {
+                file: sc.file.clone(),
+                line: r.lambda.loc.line,
+                col: r.lambda.loc.col,
+                key: r.lambda.key.clone(),
+                msg: format!(
+                    "eq. (14) is unstable here: 4 (lambda dt / (c_v L^2) + h dt / (c_v L)) = {:.3} > 1; lower lambda, h or dt, or raise c_v or cell",
+                    kappa.add(eta).mul_ratio(4, 1).to_f64()
+                ),
+            });
+        }
         Ok(FuelP {
             name: r.name.clone(),
             stream: rng::stream_for(&format!("fuel:{}", r.name)),
             l,
-            kappa: c(&r.lambda)?.mul(dt).div(cap),
+            kappa,
             sigma: c(&r.c_s)?.div(cap),
-            eta: c(&r.h)?.mul(dt).div(c(&r.c_v)?.mul(l)),
+            eta,
             t_ign: c(&r.ignition)?,
             emit: r.emit,
             t0: c(&r.t0)?,

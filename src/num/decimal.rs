@@ -140,7 +140,7 @@ impl Decimal {
     }
 
     /// self - other, exactly.
-    pub fn sub(self, other: Decimal) -> Decimal {
+    pub fn minus(self, other: Decimal) -> Decimal {
         let s = self.scale.max(other.scale);
         Decimal {
             mant: self.mant * 10i128.pow(s - self.scale) - other.mant * 10i128.pow(s - other.scale),

@@ -1,13 +1,17 @@
 //! The run's figures: counts and temperatures over time, births per radius against eq. (2),
 //! the temperature histogram, and traced vortices and particles against their closed forms.
 
+use super::plots::draw_fuel_map;
 use super::plots::{draw, draw_snapshot, Bars, Chart, Series as Line, Snapshot};
 use super::radius_law;
 use super::stats::StatsRow;
 use super::traces::Traces;
+use crate::fuel::CellState;
 use crate::num::Real;
+use crate::scene::params::Params;
 use crate::scene::params::Shape;
 use crate::scene::Kind;
+use crate::state::World;
 use crate::step::Engine;
 use std::path::Path;
 
@@ -23,6 +27,34 @@ pub struct Series {
     pub tmax: Vec<f64>,
     pub birth_radii: Vec<f64>,
     pub particle_births: u64,
+    pub fuel_unburnt: Vec<f64>,
+    pub fuel_burning: Vec<f64>,
+    pub fuel_extinguished: Vec<f64>,
+    pub fuel_front: Vec<f64>,
+    /// Cell temperature maps at a few steps.
+    pub fuel_maps: Vec<(u64, FuelMap)>,
+}
+
+/// Cells as (x, y, side, temperature, state) in world coordinates.
+pub type FuelMap = Vec<(f64, f64, f64, f64, CellState)>;
+
+pub fn fuel_map<N: Real>(w: &World<N>, p: &Params<N>) -> FuelMap {
+    let mut m = Vec::new();
+    for (r, f) in p.fuels.iter().enumerate() {
+        let pose = f.pose_at(w.step);
+        for i in 0..f.cells.len() {
+            let (x, y) = f.centre_world(&pose, i);
+            let st = &w.fuels[r];
+            m.push((
+                x.to_f64(),
+                y.to_f64(),
+                f.l.to_f64(),
+                st.temp[i].to_f64(),
+                st.state(f, i),
+            ));
+        }
+    }
+    m
 }
 
 impl Series {
@@ -35,6 +67,10 @@ impl Series {
         self.tmean.push(r.temp_mean);
         self.tmax.push(r.temp_max);
         self.particle_births += r.report.particle_births as u64;
+        self.fuel_unburnt.push(r.fuel.unburnt as f64);
+        self.fuel_burning.push(r.fuel.burning as f64);
+        self.fuel_extinguished.push(r.fuel.extinguished as f64);
+        self.fuel_front.push(r.fuel.front);
     }
 }
 
@@ -89,6 +125,40 @@ pub fn draw_all<N: Real>(
     )?;
 
     let p = &eng.params;
+    if !p.fuels.is_empty() {
+        over_time(
+            "fuel_states.png",
+            "Fuel cells by state",
+            "cells",
+            [
+                ("unburnt", &s.fuel_unburnt),
+                ("burning", &s.fuel_burning),
+                ("extinguished", &s.fuel_extinguished),
+            ],
+        )?;
+        draw(
+            &dir.join("fuel_front.png"),
+            &Chart {
+                title: "Burning front: largest x of a cell that has caught fire",
+                x_label: "time",
+                y_label: "x",
+                log_x: false,
+                log_y: false,
+                bars: None,
+                series: vec![line("front", zip(&s.time, &s.fuel_front))],
+                note: None,
+            },
+        )?;
+        for (step, map) in &s.fuel_maps {
+            draw_fuel_map(
+                &dir.join(format!("fuel_temp_{step:05}.png")),
+                &format!("Fuel cell temperature, step {step}"),
+                p.width.to_f64(),
+                p.height.to_f64(),
+                map,
+            )?;
+        }
+    }
     let mut fitted = None;
     if let (Some(r), false) = (&p.random, s.birth_radii.is_empty()) {
         let (a, b) = (r.r_min.to_f64(), r.r_max.to_f64());

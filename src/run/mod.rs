@@ -14,7 +14,7 @@ use crate::scene::params::Params;
 use crate::scene::{Scene, SceneError};
 use crate::step::{Engine, Pass};
 use progress::Progress;
-use stats::{radius_counts, StatsRow, RADIUS_HEADER, STATS_HEADER};
+use stats::{fuel_rows, radius_counts, StatsRow, FUEL_HEADER, RADIUS_HEADER, STATS_HEADER};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use traces::Traces;
@@ -141,7 +141,17 @@ fn write_run<N: Real>(
         .map_err(io(&radius_path))?;
 
     let steps = params.steps;
-    let dt = params.dt;
+    let fuel_path = dir.join("fuel.csv");
+    let mut fuel_csv = if params.fuels.is_empty() {
+        None
+    } else {
+        let mut w = csv::Writer::from_path(&fuel_path).map_err(io(&fuel_path))?;
+        w.write_record(FUEL_HEADER).map_err(io(&fuel_path))?;
+        Some(w)
+    };
+    let fuel_every = params.output.fuel_every as u64;
+    // Steps at which the fuel temperature map is drawn.
+    let map_steps: Vec<u64> = (1..=4).map(|k| (steps * k / 4).max(1)).collect();
     let edges = params.radius_edges.clone();
     let edge_text: Vec<String> = edges.iter().map(|e| stats::fmt(e.to_f64())).collect();
     let mut traces = Traces::open(dir, &params.output)?;
@@ -154,7 +164,19 @@ fn write_run<N: Real>(
     for _ in 0..steps {
         let rep = eng.step();
         let w = &eng.world;
-        let row = StatsRow::of(w, dt, rep);
+        let row = StatsRow::of(w, &eng.params, rep);
+        if let Some(fc) = &mut fuel_csv {
+            if w.step % fuel_every == 0 || w.step == steps {
+                for r in fuel_rows(w, &eng.params) {
+                    fc.write_record(&r).map_err(io(&fuel_path))?;
+                }
+            }
+            if map_steps.contains(&w.step) {
+                series
+                    .fuel_maps
+                    .push((w.step, figures::fuel_map(w, &eng.params)));
+            }
+        }
         stats.write_record(row.record()).map_err(io(&stats_path))?;
         radius_counts(w, &edges, &mut alive, &mut born);
         for b in 0..alive.len() {
@@ -181,6 +203,9 @@ fn write_run<N: Real>(
     let wall = started.elapsed().as_secs_f64();
     stats.flush().map_err(io(&stats_path))?;
     radius.flush().map_err(io(&radius_path))?;
+    if let Some(fc) = &mut fuel_csv {
+        fc.flush().map_err(io(&fuel_path))?;
+    }
     traces.flush()?;
 
     let final_hash = eng.world.hash();

@@ -299,3 +299,59 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
     }
     write_png(path, w, h, &buf)
 }
+
+/// A map of fuel cells coloured by temperature (dark red to yellow, up to the hottest cell);
+/// burnt-out cells grey.
+pub fn draw_fuel_map(
+    path: &Path,
+    title: &str,
+    width: f64,
+    height: f64,
+    cells: &[(f64, f64, f64, f64, crate::fuel::CellState)],
+) -> Result<(), String> {
+    register_font();
+    let (w, h) = (900u32, ((900.0 * height / width) as u32).clamp(240, 900));
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(0.0..width, 0.0..height)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let tmax = cells.iter().map(|c| c.3).fold(1e-9, f64::max);
+        chart
+            .draw_series(cells.iter().map(|&(x, y, side, t, st)| {
+                let u = (t / tmax).clamp(0.0, 1.0);
+                let col = if st == crate::fuel::CellState::Extinguished {
+                    RGBColor(150, 150, 150)
+                } else {
+                    RGBColor(
+                        (80.0 + 175.0 * u) as u8,
+                        (220.0 * u * u) as u8,
+                        (30.0 * (1.0 - u)) as u8,
+                    )
+                };
+                let hs = side / 2.0;
+                Rectangle::new([(x - hs, y - hs), (x + hs, y + hs)], col.filled())
+            }))
+            .map_err(|e| e.to_string())?;
+        root.draw(&Text::new(
+            format!("max T = {tmax:.3}"),
+            (60, 40),
+            ("sans-serif", 14).into_font().color(&BLACK),
+        ))
+        .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    write_png(path, w, h, &buf)
+}

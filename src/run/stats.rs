@@ -1,12 +1,14 @@
 //! Per-step statistics: the rows of `stats.csv` and `radius.csv`.
 
+use crate::fuel::CellState;
 use crate::hash::hex;
 use crate::num::Real;
+use crate::scene::params::Params;
 use crate::scene::Kind;
 use crate::state::World;
 use crate::step::StepReport;
 
-pub const STATS_HEADER: [&str; 14] = [
+pub const STATS_HEADER: [&str; 22] = [
     "step",
     "time",
     "vortices",
@@ -20,8 +22,18 @@ pub const STATS_HEADER: [&str; 14] = [
     "temp_mean",
     "temp_max",
     "saturations",
+    "fuel_unburnt",
+    "fuel_burning",
+    "fuel_extinguished",
+    "fuel_left",
+    "fuel_temp_min",
+    "fuel_temp_mean",
+    "fuel_temp_max",
+    "fuel_front",
     "hash",
 ];
+
+pub const FUEL_HEADER: [&str; 7] = ["step", "cell", "x", "y", "state", "fuel", "temp"];
 
 pub const RADIUS_HEADER: [&str; 5] = ["step", "r_lo", "r_hi", "alive", "born"];
 
@@ -37,11 +49,68 @@ pub struct StatsRow {
     pub temp_min: f64,
     pub temp_mean: f64,
     pub temp_max: f64,
+    pub fuel: FuelStats,
     pub hash: u64,
 }
 
+/// The fuel cells of all regions. `front` is the largest x (world) of a cell that has caught
+/// fire (burning or burnt out): where the fire has reached along x (NaN before).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FuelStats {
+    pub unburnt: u64,
+    pub burning: u64,
+    pub extinguished: u64,
+    pub left: u64,
+    pub temp_min: f64,
+    pub temp_mean: f64,
+    pub temp_max: f64,
+    pub front: f64,
+}
+
+impl FuelStats {
+    pub fn of<N: Real>(w: &World<N>, p: &Params<N>) -> FuelStats {
+        let mut s = FuelStats {
+            front: f64::NAN,
+            ..Default::default()
+        };
+        let (mut lo, mut hi) = (N::MAX, N::MAX.neg());
+        let mut acc = N::ACC_ZERO;
+        let mut n = 0u64;
+        for (r, f) in p.fuels.iter().enumerate() {
+            let st = &w.fuels[r];
+            let pose = f.pose_at(w.step);
+            for i in 0..f.cells.len() {
+                match st.state(f, i) {
+                    CellState::Unburnt => s.unburnt += 1,
+                    CellState::Burning => s.burning += 1,
+                    CellState::Extinguished => s.extinguished += 1,
+                }
+                if st.state(f, i) != CellState::Unburnt {
+                    let x = f.centre_world(&pose, i).0.to_f64();
+                    if s.front.is_nan() || x > s.front {
+                        s.front = x;
+                    }
+                }
+                s.left += st.fuel[i] as u64;
+                let t = st.temp[i];
+                lo = lo.min(t);
+                hi = hi.max(t);
+                acc = N::acc_add(acc, t);
+                n += 1;
+            }
+        }
+        if n > 0 {
+            s.temp_min = lo.to_f64();
+            s.temp_max = hi.to_f64();
+            s.temp_mean = N::acc_finish(acc).to_f64() / n as f64;
+        }
+        s
+    }
+}
+
 impl StatsRow {
-    pub fn of<N: Real>(w: &World<N>, dt: N, report: StepReport) -> StatsRow {
+    pub fn of<N: Real>(w: &World<N>, p: &Params<N>, report: StepReport) -> StatsRow {
+        let dt = p.dt;
         let ps = &w.particles;
         let flame = ps.kind.iter().filter(|k| **k == Kind::Flame).count();
         let (mut lo, mut hi) = (N::MAX, N::MAX.neg());
@@ -72,6 +141,7 @@ impl StatsRow {
             temp_min,
             temp_mean,
             temp_max,
+            fuel: FuelStats::of(w, p),
             hash: w.hash(),
         }
     }
@@ -92,6 +162,14 @@ impl StatsRow {
             fmt(self.temp_mean),
             fmt(self.temp_max),
             r.saturations.to_string(),
+            self.fuel.unburnt.to_string(),
+            self.fuel.burning.to_string(),
+            self.fuel.extinguished.to_string(),
+            self.fuel.left.to_string(),
+            fmt(self.fuel.temp_min),
+            fmt(self.fuel.temp_mean),
+            fmt(self.fuel.temp_max),
+            fmt(self.fuel.front),
             hex(self.hash),
         ]
     }
@@ -129,6 +207,31 @@ pub fn radius_counts<N: Real>(w: &World<N>, edges: &[N], alive: &mut [u64], born
             }
         }
     }
+}
+
+/// The rows of `fuel.csv` for one step: every cell of every region (cells numbered across
+/// regions in scene order), at its world centre.
+pub fn fuel_rows<N: Real>(w: &World<N>, p: &Params<N>) -> Vec<[String; 7]> {
+    let mut rows = Vec::new();
+    let mut cell = 0usize;
+    for (r, f) in p.fuels.iter().enumerate() {
+        let st = &w.fuels[r];
+        let pose = f.pose_at(w.step);
+        for i in 0..f.cells.len() {
+            let (x, y) = f.centre_world(&pose, i);
+            rows.push([
+                w.step.to_string(),
+                cell.to_string(),
+                fmt(x.to_f64()),
+                fmt(y.to_f64()),
+                st.state(f, i).name().to_string(),
+                st.fuel[i].to_string(),
+                fmt(st.temp[i].to_f64()),
+            ]);
+            cell += 1;
+        }
+    }
+    rows
 }
 
 #[cfg(test)]

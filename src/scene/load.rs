@@ -731,7 +731,7 @@ impl<'a> Cx<'a> {
             };
             self.check_rect(&rect)?;
             let span = |lo: &Val, hi: &Val| -> Result<u32, SceneError> {
-                let w = hi.d.sub(lo.d);
+                let w = hi.d.minus(lo.d);
                 let n = w.div_round(cell.d).unwrap_or(0);
                 if !(1..=4096).contains(&n) {
                     return Err(self.err_loc(
@@ -773,13 +773,15 @@ impl<'a> Cx<'a> {
                     match ch {
                         '#' => cells.push((x as u32, y)),
                         '.' | ' ' => {}
-                        other => return Err(self.err_at(
-                            at,
-                            &k("mask"),
-                            format!(
+                        other => {
+                            return Err(self.err_at(
+                                at,
+                                &k("mask"),
+                                format!(
                                 "unknown mask character `{other}` (`#` fuel, `.` or space empty)"
                             ),
-                        )),
+                            ))
+                        }
                     }
                 }
             }

@@ -197,7 +197,13 @@ impl Plan {
         add(
             particles && obstacles,
             Pass::Collisions,
-            "the scene has obstacles",
+            "the scene has obstacles or fuel regions",
+        );
+        add(fuel, Pass::FuelHeat, "the scene has fuel regions (eq. 14)");
+        add(
+            particles && p.p.smoke_temp.is_some(),
+            Pass::Smoke,
+            "particles.smoke_temp is set (rule 3')",
         );
         add(
             particles,

@@ -1,0 +1,413 @@
+//! Fuel regions, the spread of fire, smoke from flames and moving bodies (SPEC 4, 6, 7).
+
+mod common;
+use common::*;
+use kaen::fuel::{heat, CellState, FuelState};
+use kaen::num::{Real, I16F16, I32F32};
+use kaen::obstacle::inside_any;
+use kaen::scene::Kind;
+use kaen::step::{Engine, Pass};
+
+/// A fuel region alone (no particles unless `extra` adds them).
+fn region(shape: &str, consts: &str, extra: &str) -> String {
+    format!(
+        "{}\n{extra}\n[[fuel]]\ncell = 0.1\nfuel = 20\nignition = 0.5\n{consts}\n{shape}\n",
+        header(50)
+    )
+}
+
+const BOX: &str = "x_min = 1.0\nx_max = 2.0\ny_min = 1.0\ny_max = 1.3";
+
+/// Eq. (14) on an isolated cell heated by a fixed flux: T' = T + σ q - 4 η T, step by step.
+fn isolated_cell<N: Real>() {
+    let src = region(
+        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.002\nh = 0.01\nlambda = 0.02\nc_v = 2.0\ntemp = 0.1",
+        "",
+    );
+    let e = engine::<N>(&src);
+    let p = &e.params.fuels[0];
+    let mut s = FuelState::new(p);
+    let mut acc = Vec::new();
+    let q = N::ratio(3, 2); // Σ T_p of the particles that hit it, every step
+                            // σ = C_s/(c_v L²) and η = h dt/(c_v L) as the format holds them.
+    let (sigma, eta) = (p.sigma.to_f64(), p.eta.to_f64());
+    assert!((sigma - 0.002 / (2.0 * 0.01)).abs() < 1e-4 && (eta - 0.01 * 0.02 / 0.2).abs() < 1e-4);
+    let mut t = 0.1;
+    for k in 0..200 {
+        heat::update(p, &mut s, &[q], &mut acc);
+        t = t + sigma * q.to_f64() - 4.0 * eta * t;
+        let got = s.temp[0].to_f64();
+        assert!(
+            (got - t).abs() <= (k + 2) as f64 * 2.0 * N::EPS.to_f64() + 1e-9,
+            "{} step {k}: {got} vs {t}",
+            N::NAME
+        );
+    }
+}
+
+#[test]
+fn eq14_isolated_cell_i16f16() {
+    isolated_cell::<I16F16>();
+}
+#[test]
+fn eq14_isolated_cell_i32f32() {
+    isolated_cell::<I32F32>();
+}
+#[test]
+fn eq14_isolated_cell_f64() {
+    isolated_cell::<f64>();
+}
+
+/// With h = 0 and no particles, conduction conserves the total heat exactly and relaxes to
+/// a uniform temperature; an interior cell has all four neighbours.
+fn conservation<N: Real>() {
+    let src = region(
+        "mask = [\"#####\", \"#####\", \"##.##\", \"#####\"]\nx = 1.0\ny = 1.0\nhot = { x_min = 1.0, y_min = 1.0, x_max = 1.2, y_max = 1.2, temp = 0.45 }",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.1\nc_v = 1.0",
+        "",
+    );
+    let e = engine::<N>(&src);
+    let p = &e.params.fuels[0];
+    assert!(
+        p.nbr
+            .iter()
+            .any(|n| n.iter().all(|&j| j != kaen::fuel::NONE)),
+        "a cell with four neighbours"
+    );
+    let mut s = FuelState::new(p);
+    let zero = vec![N::ZERO; p.cells.len()];
+    let mut acc = Vec::new();
+    let total = |s: &FuelState<N>| s.temp.iter().fold(N::ACC_ZERO, |a, &t| N::acc_add(a, t));
+    let before = total(&s);
+    for _ in 0..3000 {
+        heat::update(p, &mut s, &zero, &mut acc);
+        assert_eq!(
+            format!("{:?}", total(&s)),
+            format!("{before:?}"),
+            "{}: heat not conserved",
+            N::NAME
+        );
+    }
+    let mean = N::acc_finish(before).to_f64() / p.cells.len() as f64;
+    for &t in &s.temp {
+        assert!(
+            (t.to_f64() - mean).abs() < 64.0 * N::EPS.to_f64() + 1e-9,
+            "{} not uniform: {} vs {mean}",
+            N::NAME,
+            t.to_f64()
+        );
+    }
+}
+
+#[test]
+fn conduction_conserves_heat_i16f16() {
+    conservation::<I16F16>();
+}
+#[test]
+fn conduction_conserves_heat_i32f32() {
+    conservation::<I32F32>();
+}
+
+#[test]
+fn ignition_at_the_first_step_at_or_above_the_ignition_temperature() {
+    let src = region(
+        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.001\nh = 0.0\nlambda = 0.0\nc_v = 1.0\nemit = 0",
+        "",
+    );
+    let e = engine::<I16F16>(&src);
+    let p = &e.params.fuels[0];
+    let mut s = FuelState::new(p);
+    let mut acc = Vec::new();
+    let q = [I16F16::ratio(1, 10)];
+    let mut lit = None;
+    for k in 0..200 {
+        let was = s.state(p, 0);
+        heat::update(p, &mut s, &q, &mut acc);
+        let now = s.state(p, 0);
+        assert_eq!(now == CellState::Burning, s.temp[0] >= p.t_ign);
+        if was == CellState::Unburnt && now == CellState::Burning {
+            lit = Some(k);
+            break;
+        }
+    }
+    assert!(lit.is_some());
+}
+
+/// Fuel never goes below zero, a cell that runs out is extinguished and stops being solid.
+#[test]
+fn fuel_runs_out_and_cells_go_out() {
+    let src = region(
+        &format!(
+            "{BOX}\nhot = {{ x_min = 1.0, y_min = 1.0, x_max = 2.0, y_max = 1.3, temp = 1.0 }}"
+        ),
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0\nemit = 3",
+        "",
+    );
+    let mut e = engine::<I16F16>(&src);
+    assert!(
+        e.plan.has(Pass::FuelEmission)
+            && e.plan.has(Pass::FuelHeat)
+            && e.plan.has(Pass::Collisions)
+    );
+    let mut prev: Vec<u32> = e.world.fuels[0].fuel.clone();
+    for _ in 0..20 {
+        e.step();
+        let now = &e.world.fuels[0].fuel;
+        // Never below zero (u32 would wrap to a huge value), never up.
+        assert!(now.iter().zip(&prev).all(|(n, p)| n <= p && *p - *n <= 3));
+        prev = now.clone();
+    }
+    let f = &e.world.fuels[0];
+    let p = &e.params.fuels[0];
+    // 20 units at 3 a step: 7 steps for the edge cells, then 7 for the inner row that they
+    // exposed (a cell with no exposed side has no air to burn in).
+    assert!(f.fuel.iter().all(|&x| x == 0));
+    assert!((0..p.cells.len()).all(|i| f.state(p, i) == CellState::Extinguished));
+    assert!(!f.solid(p, 0));
+    assert_eq!(e.world.next_particle_id, 20 * p.cells.len() as u64);
+}
+
+#[test]
+fn a_region_with_no_fuel_at_all() {
+    let src = region(BOX, "C_s = 0.01\nh = 0.0\nlambda = 0.1\nc_v = 1.0", "")
+        .replace("fuel = 20", "fuel = 0");
+    let mut e = engine::<I16F16>(&src);
+    assert!(!e.plan.has(Pass::FuelEmission));
+    for _ in 0..20 {
+        e.step();
+    }
+    assert!(e.world.particles.is_empty());
+    assert!(e.world.fuels[0].fuel.iter().all(|&f| f == 0));
+}
+
+#[test]
+fn a_region_overlapping_an_obstacle_is_refused() {
+    let src = region(
+        BOX,
+        "C_s = 0.01\nh = 0.0\nlambda = 0.1\nc_v = 1.0",
+        "[[obstacle]]\nshape = \"circle\"\nx = 2.05\ny = 1.1\nradius = 0.1\n",
+    );
+    let sc = scene(&src);
+    let err = kaen::scene::params::Params::<I16F16>::from_scene(&sc).unwrap_err();
+    assert_eq!(err.key, "fuel[0]");
+    assert!(err.to_string().contains("overlaps obstacle[0]"), "{err}");
+}
+
+#[test]
+fn an_unstable_conduction_step_is_refused() {
+    let src = region(BOX, "C_s = 0.01\nh = 0.0\nlambda = 1.0\nc_v = 1.0", "");
+    let err = kaen::scene::params::Params::<I16F16>::from_scene(&scene(&src)).unwrap_err();
+    assert_eq!(err.key, "fuel[0].lambda");
+    assert!(err.to_string().contains("unstable"));
+}
+
+/// The board scene's front after `steps`, with one constant changed.
+fn front(key: &str, value: &str, steps: u64) -> f64 {
+    let src = experiment("board");
+    let line = src
+        .lines()
+        .find(|l| l.starts_with(&format!("{key} = ")))
+        .unwrap();
+    let src = src.replacen(line, &format!("{key} = {value}"), 1);
+    let mut e = engine::<I16F16>(&src);
+    for _ in 0..steps {
+        e.step();
+    }
+    let f = &e.params.fuels[0];
+    let s = &e.world.fuels[0];
+    let pose = f.pose_at(e.world.step);
+    (0..f.cells.len())
+        .filter(|&i| s.state(f, i) != CellState::Unburnt)
+        .map(|i| f.centre_world(&pose, i).0.to_f64())
+        .fold(0.0, f64::max)
+}
+
+/// On the board the front moves faster with larger lambda or C_s and slower with larger c_v.
+/// `cargo test --release --test fire front -- --nocapture` prints the speeds (docs/fire.md).
+#[test]
+fn front_speed_is_monotone_in_lambda_c_s_and_c_v() {
+    let steps = 250;
+    let t = steps as f64 * 0.02;
+    let speed = |k: &str, v: &str| {
+        let s = (front(k, v, steps) - 0.7) / t;
+        println!("board: {k} = {v}: front speed {s:.3} units/s over {t} s");
+        s
+    };
+    let l: Vec<f64> = ["0.004", "0.01", "0.02"]
+        .iter()
+        .map(|v| speed("lambda", v))
+        .collect();
+    let c: Vec<f64> = ["0.0006", "0.0012", "0.0024"]
+        .iter()
+        .map(|v| speed("C_s", v))
+        .collect();
+    let v: Vec<f64> = ["0.7", "1.0", "1.5"]
+        .iter()
+        .map(|x| speed("c_v", x))
+        .collect();
+    assert!(l[0] <= l[1] && l[1] <= l[2] && l[0] < l[2], "lambda: {l:?}");
+    assert!(c[0] <= c[1] && c[1] <= c[2] && c[0] < c[2], "C_s: {c:?}");
+    assert!(v[0] >= v[1] && v[1] >= v[2] && v[0] > v[2], "c_v: {v:?}");
+}
+
+/// No particle ends a step inside an obstacle or a solid cell; smoke never turns back into
+/// flame.
+fn invariants<N: Real>(e: &mut Engine<N>, steps: u64) {
+    let mut smoke_ids: Vec<u64> = Vec::new();
+    for _ in 0..steps {
+        e.step();
+        let shapes = e.obstacles_at(e.world.step);
+        let ps = &e.world.particles;
+        for i in 0..ps.len() {
+            assert!(
+                !inside_any(&shapes, ps.x[i], ps.y[i]),
+                "particle {} inside an obstacle at step {}",
+                ps.id[i],
+                e.world.step
+            );
+            for (r, f) in e.params.fuels.iter().enumerate() {
+                let pose = f.pose_at(e.world.step);
+                assert!(
+                    !kaen::fuel::collide::inside(f, &e.world.fuels[r], &pose, ps.x[i], ps.y[i]),
+                    "particle {} inside a solid cell",
+                    ps.id[i]
+                );
+            }
+            if smoke_ids.binary_search(&ps.id[i]).is_ok() {
+                assert_eq!(ps.kind[i], Kind::Smoke, "smoke turned back into flame");
+            }
+        }
+        smoke_ids = (0..ps.len())
+            .filter(|&i| ps.kind[i] == Kind::Smoke)
+            .map(|i| ps.id[i])
+            .collect();
+        let v = &e.world.vortices;
+        for i in 0..v.len() {
+            assert!(!inside_any(&shapes, v.x[i], v.y[i]));
+        }
+    }
+}
+
+#[test]
+fn nothing_inside_solids_and_smoke_stays_smoke() {
+    for name in ["board", "smoky", "pot_moving", "torch"] {
+        let mut e = engine::<I16F16>(&experiment(name));
+        invariants(&mut e, 200);
+    }
+}
+
+#[test]
+fn flames_make_smoke_only_with_the_key() {
+    let with = experiment("smoky");
+    let mut e = engine::<I16F16>(&with);
+    assert!(e.plan.has(Pass::Smoke));
+    for _ in 0..150 {
+        e.step();
+    }
+    assert!(e.world.particles.kind.contains(&Kind::Smoke));
+    let line = with.lines().find(|l| l.starts_with("smoke_temp")).unwrap();
+    let without = with.replacen(line, "", 1);
+    let mut e = engine::<I16F16>(&without);
+    assert!(!e.plan.has(Pass::Smoke));
+    for _ in 0..150 {
+        e.step();
+    }
+    assert!(e.world.particles.kind.iter().all(|k| *k == Kind::Flame));
+}
+
+/// A region that does not move gives the same bits as one on a path that stays put.
+#[test]
+fn a_still_region_is_the_grid_form() {
+    let still = experiment("board");
+    // Pinned at exactly the rest pose (which L rounded to the format sets).
+    let rest = engine::<I16F16>(&still).params.fuels[0].rest;
+    let (x, y) = (rest.x.to_f64(), rest.y.to_f64());
+    let pinned = still.replacen(
+        "hot = {",
+        &format!("path = [{{ time = 0.0, x = {x}, y = {y}, angle = 0.0 }}, {{ time = 20.0, x = {x}, y = {y}, angle = 0.0 }}]\nhot = {{"),
+        1,
+    );
+    let mut a = engine::<I16F16>(&still);
+    let mut b = engine::<I16F16>(&pinned);
+    assert!(b.params.fuels[0].moves());
+    assert_eq!(hashes(&mut a, 80), hashes(&mut b, 80));
+}
+
+/// A moving region keeps its edges: neighbouring cells stay one cell apart (to rounding) in
+/// every pose along a path with rotation.
+#[test]
+fn a_moving_region_keeps_its_edges() {
+    let e = engine::<I32F32>(&experiment("torch"));
+    let f = &e.params.fuels[0];
+    assert!(f.moves());
+    let l = f.l.to_f64();
+    for step in (0..e.params.steps).step_by(37) {
+        let pose = f.pose_at(step);
+        for i in 0..f.cells.len() {
+            let (xi, yi) = f.centre_world(&pose, i);
+            for &j in &f.nbr[i] {
+                if j != kaen::fuel::NONE {
+                    let (xj, yj) = f.centre_world(&pose, j as usize);
+                    let d = ((xi.to_f64() - xj.to_f64()).powi(2)
+                        + (yi.to_f64() - yj.to_f64()).powi(2))
+                    .sqrt();
+                    assert!((d - l).abs() < 1e-6, "step {step}: edge {i}-{j} is {d}");
+                }
+            }
+        }
+    }
+}
+
+fn sweep_scene(speed_keys: &str) -> String {
+    format!(
+        "{}\n[particles]\nalpha = 1.0\n[[source]]\nshape = \"box\"\nx_min = 1.8\nx_max = 2.2\ny_min = 1.8\ny_max = 2.2\nrate = 20\nT0 = 1.0\n[[obstacle]]\nshape = \"box\"\nx_min = 0.2\nx_max = 0.4\ny_min = 1.5\ny_max = 2.5\npath = {speed_keys}\n",
+        header(60)
+    )
+}
+
+/// A moving obstacle sweeping over a source, slow and fast (0.3 units a step, many times the
+/// particles' spacing): nothing ends inside it and nothing tunnels through it.
+#[test]
+fn moving_obstacles_push_particles_without_tunnelling() {
+    for keys in [
+        "[{ time = 0.0, x = 0.3, y = 2.0 }, { time = 1.0, x = 3.7, y = 2.0 }]",
+        "[{ time = 0.0, x = 0.3, y = 2.0 }, { time = 0.2, x = 3.7, y = 2.0 }]",
+    ] {
+        let mut e = engine::<I16F16>(&sweep_scene(keys));
+        assert!(e.plan.has(Pass::Collisions));
+        let edges = |e: &Engine<I16F16>| match e.obstacles_at(e.world.step)[0] {
+            kaen::scene::params::Shape::Box { x0, x1, .. } => (x0, x1),
+            _ => unreachable!(),
+        };
+        let mut tunnelled = 0;
+        let mut swept = 0;
+        for _ in 0..30 {
+            // Particles ahead of the obstacle (right of it) before the step ...
+            let (_, x1) = edges(&e);
+            let ahead: Vec<u64> = (0..e.world.particles.len())
+                .filter(|&i| e.world.particles.x[i] >= x1)
+                .map(|i| e.world.particles.id[i])
+                .collect();
+            e.step();
+            let shapes = e.obstacles_at(e.world.step);
+            let (x0, _) = edges(&e);
+            let ps = &e.world.particles;
+            for i in 0..ps.len() {
+                assert!(!inside_any(&shapes, ps.x[i], ps.y[i]));
+                // ... are never behind it (left of it) after the step.
+                if ahead.binary_search(&ps.id[i]).is_ok() {
+                    swept += (ps.vx[i] > I16F16::ZERO) as u32;
+                    tunnelled += (ps.x[i] <= x0) as u32;
+                }
+            }
+        }
+        assert!(swept > 0, "{keys}: the obstacle pushed nothing");
+        let max_behind = tunnelled;
+        assert_eq!(
+            max_behind, 0,
+            "{keys}: particles tunnelled through the obstacle"
+        );
+    }
+}
