@@ -411,3 +411,33 @@ fn moving_obstacles_push_particles_without_tunnelling() {
         );
     }
 }
+
+/// Shapes from rows of characters and from an image in data/ give the same cells.
+#[test]
+fn masks_from_rows_and_from_an_image() {
+    let rows = region(
+        "mask = [\"............\", \"..########..\", \"##########..\", \"....########\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    );
+    let image = region(
+        "image = \"data/masks/logs.png\"\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    );
+    let a = engine::<I16F16>(&rows);
+    let b = engine::<I16F16>(&image);
+    assert_eq!(a.params.fuels[0].cells.len(), 8 + 10 + 8);
+    assert_eq!(a.params.fuels[0].cells, b.params.fuels[0].cells);
+    // The bottom row is the last one written: cell (0, 0) is empty, (4, 0) is fuel.
+    assert!(
+        a.params.fuels[0].cells.contains(&(4, 0)) && !a.params.fuels[0].cells.contains(&(0, 0))
+    );
+    let missing = region(
+        "image = \"data/masks/none.png\"\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    );
+    let err = kaen::scene::load_str("t.toml", &missing).unwrap_err();
+    assert_eq!(err.key, "fuel[0].image");
+}

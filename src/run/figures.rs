@@ -331,8 +331,8 @@ pub fn draw_all<N: Real>(
                 )
             })
             .collect(),
-        outlines: p
-            .obstacles
+        outlines: eng
+            .obstacles_at(w.step)
             .iter()
             .map(|o| match *o {
                 Shape::Box { x0, y0, x1, y1 } => {
@@ -350,6 +350,7 @@ pub fn draw_all<N: Real>(
                 }
             })
             .collect(),
+        cells: fuel_map(w, p),
     };
     draw_snapshot(
         &dir.join("snapshot.png"),

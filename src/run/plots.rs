@@ -232,6 +232,8 @@ pub struct Snapshot {
     pub vortices: Vec<(f64, f64, f64, i8)>,
     /// Polylines of obstacle outlines.
     pub outlines: Vec<Vec<(f64, f64)>>,
+    /// Fuel cells: (x, y, side, temperature, state).
+    pub cells: Vec<(f64, f64, f64, f64, crate::fuel::CellState)>,
 }
 
 pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), String> {
@@ -264,6 +266,17 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
             .disable_mesh()
             .label_style(("sans-serif", 12))
             .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(s.cells.iter().map(|&(x, y, side, _, st)| {
+                let col = match st {
+                    crate::fuel::CellState::Unburnt => RGBColor(140, 95, 50),
+                    crate::fuel::CellState::Burning => RGBColor(250, 150, 20),
+                    crate::fuel::CellState::Extinguished => RGBColor(70, 70, 70),
+                };
+                let hs = side / 2.0;
+                Rectangle::new([(x - hs, y - hs), (x + hs, y + hs)], col.filled())
+            }))
             .map_err(|e| e.to_string())?;
         for o in &s.outlines {
             chart

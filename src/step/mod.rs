@@ -175,7 +175,7 @@ impl<N: Real> Engine<N> {
     fn step_inner(&mut self) -> StepReport {
         let mut rep = StepReport::default();
         let mut worker_sats = 0u64;
-        self.place_bodies();
+        self.timed(Pass::MovingBodies, |e| e.place_bodies());
 
         if let Some(d) = self.timed(Pass::VortexLife, |e| {
             life::grow_decay_die(&mut e.world.vortices, &mut e.scratch.keep)

@@ -3,6 +3,7 @@
 //! The order within a step (SPEC 3.2 leaves it open) is fixed here and every pass reads the
 //! state of the previous step where the paper's equations do:
 //!
+//! 0. `moving-bodies`   obstacles and fuel regions on paths placed at t and t + dt
 //! 1. `vortex-life`     growth (3), decay (4) and death of existing vortices
 //! 2. `vortex-births`   random births (2); `scripted-vortices` the scene's own at their step
 //! 3. `emission`        sources emit particles at T0; `fuel-emission` burning fuel cells emit
@@ -25,6 +26,7 @@ use crate::scene::params::Params;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Pass {
+    MovingBodies,
     VortexLife,
     VortexBirths,
     ScriptedVortices,
@@ -44,7 +46,8 @@ pub enum Pass {
 }
 
 impl Pass {
-    pub const ALL: [Pass; 16] = [
+    pub const ALL: [Pass; 17] = [
+        Pass::MovingBodies,
         Pass::VortexLife,
         Pass::VortexBirths,
         Pass::ScriptedVortices,
@@ -65,6 +68,7 @@ impl Pass {
 
     pub fn name(self) -> &'static str {
         match self {
+            Pass::MovingBodies => "moving-bodies",
             Pass::VortexLife => "vortex-life",
             Pass::VortexBirths => "vortex-births",
             Pass::ScriptedVortices => "scripted-vortices",
@@ -140,6 +144,11 @@ impl Plan {
                 passes.push((pass, why.to_string()));
             }
         };
+        add(
+            p.obstacle_paths.iter().any(|k| !k.is_empty()) || p.fuels.iter().any(|f| f.moves()),
+            Pass::MovingBodies,
+            "obstacles or fuel regions move along paths",
+        );
         add(vortices, Pass::VortexLife, "the scene has vortices");
         add(
             p.random.is_some(),
