@@ -11,6 +11,7 @@ pub mod num;
 pub mod obstacle;
 pub mod particle;
 pub mod path;
+pub mod render;
 pub mod rng;
 pub mod run;
 pub mod scene;

@@ -52,6 +52,17 @@ enum Cmd {
         #[arg(long)]
         quiet: bool,
     },
+    /// Write one rendered frame of a scene at a step.
+    Render {
+        #[command(flatten)]
+        common: Common,
+        /// The step of the frame.
+        #[arg(long)]
+        step: u64,
+        /// The PNG to write (default: runs/<scene name>/frame_<step>.png).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
@@ -153,6 +164,43 @@ fn main() -> ExitCode {
                 }
                 Err(RunError::Io(e)) => {
                     eprintln!("kaen: cannot write outputs: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Cmd::Render { common, step, out } => {
+            let sc = match load(&common) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            if step == 0 || step > scene::MAX_STEPS as u64 {
+                return cli_error(
+                    &common.scene,
+                    "step",
+                    &format!("{step} must lie in [1, {}]", scene::MAX_STEPS),
+                );
+            }
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("runs")
+                    .join(&sc.name)
+                    .join(format!("frame_{step:05}.png"))
+            });
+            match run::render_one(&sc, step, &out) {
+                Ok(h) => {
+                    println!(
+                        "{}: frame at step {step}, hash {}, written to {}",
+                        sc.name,
+                        kaen::hash::hex(h),
+                        out.display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(RunError::Scene(e)) => {
+                    eprintln!("{e}");
+                    ExitCode::from(2)
+                }
+                Err(RunError::Io(e)) => {
+                    eprintln!("kaen: cannot write the frame: {e}");
                     ExitCode::from(1)
                 }
             }

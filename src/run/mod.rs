@@ -2,7 +2,7 @@
 //! out. Everything is written into `<out>.partial-<pid>` and moved into place only when the
 //! run has finished, so a failed run never leaves a half-written output directory.
 
-mod plots;
+pub mod plots;
 mod progress;
 pub mod radius_law;
 pub mod stats;
@@ -72,6 +72,30 @@ pub fn hash_only(scene: &Scene) -> Result<u64, SceneError> {
             eng.step();
         }
         Ok(eng.world.hash())
+    })
+}
+
+/// One frame at `step` (the scene's `[render]`, or its defaults): runs the steps, keeping
+/// the last `exposure` steps' streamlines, and writes the PNG; returns its hash.
+pub fn render_one(scene: &Scene, step: u64, out: &Path) -> Result<u64, RunError> {
+    crate::with_numeric!(scene.numeric, N => {
+        let params = Params::<N>::from_scene(scene).map_err(RunError::Scene)?;
+        let opts = scene.render.clone().unwrap_or_else(|| crate::render::RenderOpts::default_for(scene));
+        let mut eng = Engine::new(params);
+        let mut ex = frames::Exposure::new(opts, &eng);
+        for _ in 0..step {
+            ex.before_step(&eng.world);
+            eng.step();
+            ex.after_step(&eng.world);
+        }
+        let f = ex.frame(&eng);
+        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        let tmp = out.with_extension(format!("partial-{}", std::process::id()));
+        plots::write_png(&tmp, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
+        std::fs::rename(&tmp, out).map_err(io(out))?;
+        Ok(f.hash())
     })
 }
 
@@ -156,13 +180,23 @@ fn write_run<N: Real>(
     let edge_text: Vec<String> = edges.iter().map(|e| stats::fmt(e.to_f64())).collect();
     let mut traces = Traces::open(dir, &params.output)?;
     let mut eng = Engine::new(params);
+    let mut frames = match &scene.render {
+        Some(o) => Some(frames::FrameWriter::open(dir, o.clone(), &eng)?),
+        None => None,
+    };
     let mut alive = vec![0u64; edges.len() - 1];
     let mut born = vec![0u64; edges.len() - 1];
     let mut series = figures::Series::default();
     let bar = Progress::new(&scene.name, steps, progress);
     let started = Instant::now();
     for _ in 0..steps {
+        if let Some(f) = &mut frames {
+            f.exposure.before_step(&eng.world);
+        }
         let rep = eng.step();
+        if let Some(f) = &mut frames {
+            f.after_step(&eng)?;
+        }
         let w = &eng.world;
         let row = StatsRow::of(w, &eng.params, rep);
         if let Some(fc) = &mut fuel_csv {
@@ -208,6 +242,35 @@ fn write_run<N: Real>(
     }
     traces.flush()?;
 
+    if let Some((z, seg)) = frames.as_ref().and_then(|f| f.last_profile.clone()) {
+        let w = scene.render.as_ref().map(|o| o.w).unwrap_or(512);
+        let (sim, tent) = frames::profile(&z, &seg, w);
+        plots::draw(
+            &plots_dir.join("ridge_profile.png"),
+            &plots::Chart {
+                title: "Cross-section of a streamline's ridge (figure 7)",
+                x_label: "distance from the streamline (pixels)",
+                y_label: "ridge height",
+                log_x: false,
+                log_y: false,
+                bars: None,
+                series: vec![
+                    plots::Series {
+                        name: "Z-buffer (pixel centres)",
+                        points: sim,
+                        closed_form: false,
+                    },
+                    plots::Series {
+                        name: "tent ic (1 - d/w)",
+                        points: tent,
+                        closed_form: true,
+                    },
+                ],
+                note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
+            },
+        )
+        .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
+    }
     let final_hash = eng.world.hash();
     let temps: Vec<f64> = eng
         .world
@@ -245,6 +308,7 @@ fn write_run<N: Real>(
         "passes": eng.plan.passes.iter().map(|(p, _)| p.name()).collect::<Vec<_>>(),
         "not_run": Pass::ALL.iter().filter(|p| !eng.plan.has(**p)).map(|p| p.name()).collect::<Vec<_>>(),
         "pass_seconds": pass_seconds,
+        "frames": frames.as_ref().map(|f| f.hashes.iter().map(|(s, h)| serde_json::json!({"step": s, "hash": hex(*h)})).collect::<Vec<_>>()).unwrap_or_default(),
         "wall_seconds": wall,
     });
     let sum_path = dir.join("summary.json");
@@ -258,3 +322,4 @@ fn write_run<N: Real>(
 }
 
 mod figures;
+pub mod frames;

@@ -683,6 +683,10 @@ impl<'a> Cx<'a> {
             fuels.push(region);
         }
 
+        let render = match &r.render {
+            Some(rd) => Some(self.render(rd, &width, &height)?),
+            None => None,
+        };
         Ok(Scene {
             file: self.file.to_string(),
             name,
@@ -702,6 +706,81 @@ impl<'a> Cx<'a> {
             obstacle_paths,
             fuels,
             output,
+            render,
+        })
+    }
+
+    fn render(
+        &self,
+        r: &raw::Render,
+        width: &Val,
+        height: &Val,
+    ) -> Result<crate::render::RenderOpts, SceneError> {
+        use crate::render::{ramp, RenderOpts, SUB};
+        let k = |s: &str| format!("render.{s}");
+        let px = match &r.width {
+            Some(w) => self.int(w, &k("width"), 16, 4096)?,
+            None => 640,
+        };
+        let ph = Decimal {
+            mant: height.d.mant * px as i128 * 10i128.pow(width.d.scale),
+            scale: height.d.scale,
+        }
+        .div_round(Decimal {
+            mant: width.d.mant,
+            scale: 0,
+        })
+        .unwrap_or(0)
+        .clamp(16, 4096) as u32;
+        let q8 = |v: &Val| -> i64 { v.d.to_scaled(8).unwrap_or(0) as i64 };
+        let ramp_of = |s: &Option<raw::S>,
+                       key: &str,
+                       default: ramp::Ramp|
+         -> Result<ramp::Ramp, SceneError> {
+            match s {
+                None => Ok(default),
+                Some(n) => ramp::by_name(n.get_ref()).ok_or_else(|| {
+                    self.err_at(
+                        n.span().start,
+                        key,
+                        format!(
+                            "unknown colour ramp `{}` (flame, cigarette, chimney)",
+                            n.get_ref()
+                        ),
+                    )
+                }),
+            }
+        };
+        let w = self.opt(&r.w, &k("w"), "2", Check::Range(dec("0.25"), dec("64")))?;
+        let l_ref = self.opt(
+            &r.l_ref,
+            &k("l_ref"),
+            "4",
+            Check::Range(dec("0.01"), dec("4096")),
+        )?;
+        let kk = self.opt(&r.k, &k("k"), "1", Check::Range(dec("0"), dec("1000")))?;
+        let t_ref = self.opt(&r.t_ref, &k("t_ref"), "1", Check::Positive)?;
+        Ok(RenderOpts {
+            every: self.int(&r.every, &k("every"), 1, MAX_STEPS)? as u64,
+            width: px as u32,
+            height: ph,
+            exposure: match &r.exposure {
+                Some(e) => self.int(e, &k("exposure"), 1, 64)? as u32,
+                None => 3,
+            },
+            w: q8(&w).max(SUB / 4),
+            t_ref: t_ref.d,
+            smoke_t_ref: match &r.smoke_t_ref {
+                Some(f) => self.val(f, &k("smoke_t_ref"), Check::Positive)?.d,
+                None => t_ref.d,
+            },
+            l_ref: q8(&l_ref).max(1),
+            k_q16: kk.d.to_scaled(16).unwrap_or(0) as i64,
+            flame_ramp: ramp_of(&r.flame_ramp, &k("flame_ramp"), ramp::FLAME)?,
+            smoke_ramp: ramp_of(&r.smoke_ramp, &k("smoke_ramp"), ramp::CHIMNEY)?,
+            vortices: r.vortices.as_ref().is_some_and(|b| *b.get_ref()),
+            gif: r.gif.as_ref().is_none_or(|b| *b.get_ref()),
+            profile: r.profile.as_ref().is_some_and(|b| *b.get_ref()),
         })
     }
 

@@ -70,6 +70,8 @@ pub struct Scene {
     pub obstacle_paths: Vec<Vec<(u64, Val, Val)>>,
     pub fuels: Vec<FuelRegion>,
     pub output: OutputOpts,
+    /// Pictures, if the scene asks for them.
+    pub render: Option<crate::render::RenderOpts>,
 }
 
 /// A fuel region (SPEC 4 and 7): square cells of side `cell` on a grid, kept as a graph

@@ -28,6 +28,25 @@ pub struct Scene {
     #[serde(default, rename = "fuel")]
     pub fuels: Vec<Fuel>,
     pub output: Option<Output>,
+    pub render: Option<Render>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Render {
+    pub every: I,
+    pub width: Option<I>,
+    pub exposure: Option<I>,
+    pub w: Option<F>,
+    pub t_ref: Option<F>,
+    pub smoke_t_ref: Option<F>,
+    pub l_ref: Option<F>,
+    pub k: Option<F>,
+    pub flame_ramp: Option<S>,
+    pub smoke_ramp: Option<S>,
+    pub vortices: Option<B>,
+    pub gif: Option<B>,
+    pub profile: Option<B>,
 }
 
 #[derive(Deserialize)]

@@ -1,0 +1,204 @@
+//! A frame: the scene drawn underneath (obstacles, fuel cells by state), flame and smoke
+//! rendered separately and composited by eq. (15), an optional vortex overlay.
+//!
+//! eq. (15), per channel: `t = clamp(1 - k H, 0, 1)`, `c = t c_flame + c_smoke`, with H the
+//! smoke's (filtered) ridge height in [0, 1]. The flame's light adds to what lies under it;
+//! smoke in front dims both. In 2D there is no depth order: smoke behind a flame is not drawn.
+
+use super::filter::low_pass;
+use super::raster::ZBuffer;
+use super::streamlines::{Segment, ToPixels};
+use super::RenderOpts;
+use crate::fuel::CellState;
+use crate::hash::StateHasher;
+use crate::num::Real;
+use crate::obstacle;
+use crate::step::Engine;
+
+pub const BACKGROUND: [u8; 3] = [8, 8, 12];
+pub const OBSTACLE: [u8; 3] = [80, 84, 96];
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+}
+
+impl Frame {
+    pub fn hash(&self) -> u64 {
+        let mut h = StateHasher::new();
+        h.write_u32(self.width);
+        h.write_u32(self.height);
+        h.write_len(self.rgb.len());
+        h.write_bytes(&self.rgb);
+        h.finish()
+    }
+}
+
+/// eq. (15) on one pixel: base (scene plus flame light) dimmed by t = 1 - k H, plus smoke.
+#[inline]
+pub fn composite_pixel(base: [u8; 3], smoke_colour: [u8; 3], h: u32, k_q16: i64) -> [u8; 3] {
+    let t = (65536 - k_q16 * h.min(65535) as i64 / 65535).clamp(0, 65536);
+    let mut c = [0u8; 3];
+    for ch in 0..3 {
+        let v = (t * base[ch] as i64 + 32768) / 65536 + smoke_colour[ch] as i64;
+        c[ch] = v.min(255) as u8;
+    }
+    c
+}
+
+fn add(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
+    [
+        a[0].saturating_add(b[0]),
+        a[1].saturating_add(b[1]),
+        a[2].saturating_add(b[2]),
+    ]
+}
+
+/// Flame light over the scene, then eq. (15) with the smoke, pixel by pixel.
+pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> Vec<u8> {
+    let mut rgb = Vec::with_capacity(bg.len() * 3);
+    for i in 0..bg.len() {
+        let base = add(bg[i], o.flame_ramp.colour(flame[i]));
+        rgb.extend_from_slice(&composite_pixel(
+            base,
+            o.smoke_ramp.colour(smoke[i]),
+            smoke[i],
+            o.k_q16,
+        ));
+    }
+    rgb
+}
+
+/// The scene underneath: obstacles and fuel cells, sampled at pixel centres.
+fn background<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, w: usize, h: usize) -> Vec<[u8; 3]> {
+    let p = &eng.params;
+    let shapes = eng.obstacles_at(eng.world.step);
+    let poses: Vec<_> = p.fuels.iter().map(|f| f.pose_at(eng.world.step)).collect();
+    let mut out = vec![BACKGROUND; w * h];
+    if shapes.is_empty() && p.fuels.is_empty() {
+        return out;
+    }
+    for y in 0..h {
+        let wy = p.height.sub(N::ratio(2 * y as i64 + 1, 2).div(px.scale));
+        for x in 0..w {
+            let wx = N::ratio(2 * x as i64 + 1, 2).div(px.scale);
+            if obstacle::inside_any(&shapes, wx, wy) {
+                out[y * w + x] = OBSTACLE;
+                continue;
+            }
+            for (r, f) in p.fuels.iter().enumerate() {
+                let (gx, gy) = poses[r].to_grid(f.g_ref, wx, wy);
+                let c = f.cell_at(gx, gy);
+                if c != crate::fuel::NONE {
+                    out[y * w + x] = match eng.world.fuels[r].state(f, c as usize) {
+                        CellState::Unburnt => [110, 70, 35],
+                        CellState::Burning => [200, 90, 20],
+                        CellState::Extinguished => [40, 38, 36],
+                    };
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Draws a frame from the streamlines of the last steps.
+pub fn render<N: Real>(
+    eng: &Engine<N>,
+    px: &ToPixels<N>,
+    steps: &[Vec<Segment>],
+    o: &RenderOpts,
+) -> Frame {
+    render_layers(eng, px, steps, o).0
+}
+
+/// A frame and its unfiltered flame and smoke ridge buffers.
+pub fn render_layers<N: Real>(
+    eng: &Engine<N>,
+    px: &ToPixels<N>,
+    steps: &[Vec<Segment>],
+    o: &RenderOpts,
+) -> (Frame, ZBuffer, ZBuffer) {
+    let (w, h) = (o.width as usize, o.height as usize);
+    let mut flame = ZBuffer::new(w, h);
+    let mut smoke = ZBuffer::new(w, h);
+    for segs in steps {
+        for s in segs {
+            let z = if s.smoke { &mut smoke } else { &mut flame };
+            z.segment(s.a, s.b, s.ic, o.w);
+        }
+    }
+    let (mut f, mut sm) = (Vec::new(), Vec::new());
+    low_pass(&flame.data, w, h, &mut f);
+    low_pass(&smoke.data, w, h, &mut sm);
+    let bg = background(eng, px, w, h);
+    let rgb = compose(&bg, &f, &sm, o);
+    let mut frame = Frame {
+        width: o.width,
+        height: o.height,
+        rgb,
+    };
+    if o.vortices {
+        overlay_vortices(eng, px, &mut frame);
+    }
+    (frame, flame, smoke)
+}
+
+/// Vortices as rings of radius R (blue counter-clockwise, green clockwise), as in figure 1.
+fn overlay_vortices<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
+    let v = &eng.world.vortices;
+    let (w, h) = (f.width as i64, f.height as i64);
+    for i in 0..v.len() {
+        let c = px.q8(v.x[i], v.y[i]);
+        let r = px.len_q8(v.radius[i]);
+        let col = if v.sign[i] > 0 {
+            [60, 110, 230]
+        } else {
+            [60, 200, 110]
+        };
+        let (x0, x1) = (((c.0 - r) >> 8).max(0) - 1, ((c.0 + r) >> 8).min(w - 1) + 1);
+        let (y0, y1) = (((c.1 - r) >> 8).max(0) - 1, ((c.1 + r) >> 8).min(h - 1) + 1);
+        for y in y0.max(0)..=y1.min(h - 1) {
+            for x in x0.max(0)..=x1.min(w - 1) {
+                let (dx, dy) = ((x * 256 + 128 - c.0) as i128, (y * 256 + 128 - c.1) as i128);
+                let d = ((dx * dx + dy * dy) as u128).isqrt() as i64;
+                if (d - r).abs() < 128 {
+                    let k = ((y * w + x) * 3) as usize;
+                    f.rgb[k..k + 3].copy_from_slice(&col);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq15_on_known_pixels() {
+        let k1 = 65536; // k = 1
+                        // No smoke: the flame shows unchanged.
+        assert_eq!(
+            composite_pixel([200, 100, 50], [0, 0, 0], 0, k1),
+            [200, 100, 50]
+        );
+        // H = 1/2, k = 1: t = 1/2, plus the smoke's colour.
+        assert_eq!(
+            composite_pixel([200, 100, 50], [10, 20, 30], 32768, k1),
+            [110, 70, 55]
+        );
+        // k H > 1: t clamps at 0, only the smoke is left.
+        assert_eq!(
+            composite_pixel([200, 100, 50], [10, 20, 30], 65535, 2 * k1),
+            [10, 20, 30]
+        );
+        // k = 0: t = 1, smoke adds its light, saturating at 255.
+        assert_eq!(
+            composite_pixel([250, 100, 50], [10, 20, 30], 65535, 0),
+            [255, 120, 80]
+        );
+    }
+}

@@ -1,0 +1,189 @@
+//! Frames of a run: `frames/NNNNN.png` every `render.every` steps and `animation.gif`,
+//! each frame's hash for `summary.json`. Only built when the scene has `[render]`.
+
+use super::plots::write_png;
+use super::RunError;
+use crate::num::Real;
+use crate::render::composite::{render, render_layers, Frame};
+use crate::render::streamlines::{positions, segments, Segment, ToPixels};
+use crate::render::RenderOpts;
+use crate::render::ZBuffer;
+use crate::state::World;
+use crate::step::Engine;
+use std::collections::VecDeque;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// The streamlines of the last `exposure` steps, and how to turn them into a frame.
+pub struct Exposure<N: Real> {
+    pub opts: RenderOpts,
+    px: ToPixels<N>,
+    /// Full-intensity temperatures of flame and smoke.
+    t_ref: (N, N),
+    before: Vec<(u64, N, N)>,
+    ring: VecDeque<Vec<Segment>>,
+}
+
+impl<N: Real> Exposure<N> {
+    pub fn new(opts: RenderOpts, eng: &Engine<N>) -> Exposure<N> {
+        let p = &eng.params;
+        Exposure {
+            px: ToPixels::new(opts.width, p.width, p.height),
+            t_ref: (
+                N::from_decimal(opts.t_ref).unwrap_or(N::ONE),
+                N::from_decimal(opts.smoke_t_ref).unwrap_or(N::ONE),
+            ),
+            opts,
+            before: Vec::new(),
+            ring: VecDeque::new(),
+        }
+    }
+
+    pub fn before_step(&mut self, w: &World<N>) {
+        positions(&w.particles, &mut self.before);
+    }
+
+    pub fn after_step(&mut self, w: &World<N>) {
+        let mut segs = if self.ring.len() >= self.opts.exposure as usize {
+            self.ring.pop_front().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        segments(
+            &self.before,
+            &w.particles,
+            &self.px,
+            self.t_ref,
+            &self.opts,
+            &mut segs,
+        );
+        self.ring.push_back(segs);
+    }
+
+    pub fn frame(&self, eng: &Engine<N>) -> Frame {
+        let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();
+        render(eng, &self.px, &steps, &self.opts)
+    }
+
+    /// The frame with its ridge buffers, and the longest streamline of the last step.
+    pub fn layers(&self, eng: &Engine<N>) -> (Frame, ZBuffer, ZBuffer, Option<Segment>) {
+        let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();
+        let (f, fl, sm) = render_layers(eng, &self.px, &steps, &self.opts);
+        let len2 = |s: &Segment| (s.b.0 - s.a.0).pow(2) + (s.b.1 - s.a.1).pow(2);
+        let longest = self
+            .ring
+            .back()
+            .and_then(|segs| segs.iter().copied().max_by_key(len2));
+        (f, fl, sm, longest)
+    }
+}
+
+pub struct FrameWriter<N: Real> {
+    pub exposure: Exposure<N>,
+    dir: PathBuf,
+    gif: Option<gif::Encoder<BufWriter<File>>>,
+    gif_path: PathBuf,
+    pub hashes: Vec<(u64, u64)>,
+    /// For the profile plot: the last frame's flame ridge buffer and streamline.
+    pub last_profile: Option<(ZBuffer, Segment)>,
+}
+
+fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
+    move |e| RunError::Io(format!("{}: {e}", path.display()))
+}
+
+impl<N: Real> FrameWriter<N> {
+    pub fn open(dir: &Path, opts: RenderOpts, eng: &Engine<N>) -> Result<FrameWriter<N>, RunError> {
+        let frames = dir.join("frames");
+        std::fs::create_dir_all(&frames).map_err(io(&frames))?;
+        let gif_path = dir.join("animation.gif");
+        let gif = if opts.gif {
+            let f = File::create(&gif_path).map_err(io(&gif_path))?;
+            let mut enc = gif::Encoder::new(
+                BufWriter::new(f),
+                opts.width as u16,
+                opts.height as u16,
+                &[],
+            )
+            .map_err(io(&gif_path))?;
+            enc.set_repeat(gif::Repeat::Infinite)
+                .map_err(io(&gif_path))?;
+            Some(enc)
+        } else {
+            None
+        };
+        Ok(FrameWriter {
+            exposure: Exposure::new(opts, eng),
+            dir: frames,
+            gif,
+            gif_path,
+            hashes: Vec::new(),
+            last_profile: None,
+        })
+    }
+
+    /// After a step: keeps its streamlines, and writes a frame when one is due.
+    pub fn after_step(&mut self, eng: &Engine<N>) -> Result<(), RunError> {
+        self.exposure.after_step(&eng.world);
+        let step = eng.world.step;
+        if step % self.exposure.opts.every != 0 {
+            return Ok(());
+        }
+        let f = if self.exposure.opts.profile {
+            let (f, flame, _, seg) = self.exposure.layers(eng);
+            if let Some(seg) = seg {
+                self.last_profile = Some((flame, seg));
+            }
+            f
+        } else {
+            self.exposure.frame(eng)
+        };
+        let path = self.dir.join(format!("{step:05}.png"));
+        write_png(&path, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
+        self.hashes.push((step, f.hash()));
+        if let Some(enc) = &mut self.gif {
+            let mut frame = gif::Frame::from_rgb_speed(f.width as u16, f.height as u16, &f.rgb, 10);
+            frame.delay = (eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0)
+                .round()
+                .max(2.0) as u16;
+            enc.write_frame(&frame).map_err(io(&self.gif_path))?;
+        }
+        Ok(())
+    }
+}
+
+/// Plot points (x, y).
+pub type Points = Vec<(f64, f64)>;
+
+/// The cross-section of a streamline's ridge through its midpoint, perpendicular to it, in the
+/// unfiltered flame buffer: (distance in pixels, value), and the tent ic (1 - d/w).
+pub fn profile(z: &ZBuffer, s: &Segment, w_q8: i64) -> (Points, Points) {
+    let sub = crate::render::SUB as f64;
+    let (mx, my) = (
+        (s.a.0 + s.b.0) as f64 / 2.0 / sub,
+        (s.a.1 + s.b.1) as f64 / 2.0 / sub,
+    );
+    let (dx, dy) = ((s.b.0 - s.a.0) as f64, (s.b.1 - s.a.1) as f64);
+    let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+    let (nx, ny) = (-dy / len, dx / len);
+    let w = w_q8 as f64 / sub;
+    let mut sim = Vec::new();
+    let mut tent = Vec::new();
+    let n = (w * 8.0).ceil() as i64 + 8;
+    for k in -n..=n {
+        let d = k as f64 / 4.0;
+        let (x, y) = (mx + nx * d, my + ny * d);
+        let (ix, iy) = (x.floor() as i64, y.floor() as i64);
+        if ix >= 0 && iy >= 0 && (ix as usize) < z.width && (iy as usize) < z.height {
+            // The pixel centre's own distance from the ridge line.
+            let (cx, cy) = (ix as f64 + 0.5 - mx, iy as f64 + 0.5 - my);
+            let dc = cx * nx + cy * ny;
+            sim.push((dc, z.data[iy as usize * z.width + ix as usize] as f64));
+        }
+        tent.push((d, (s.ic as f64 * (1.0 - d.abs() / w)).max(0.0)));
+    }
+    sim.sort_by(|a, b| a.0.total_cmp(&b.0));
+    sim.dedup();
+    (sim, tent)
+}

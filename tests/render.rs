@@ -1,0 +1,135 @@
+//! Pictures: frames and their hashes, `kaen render`, and that rendering costs nothing when a
+//! scene asks for no pictures. (The ridge tent, max-not-sum, filter impulse, ramps and eq. (15)
+//! are unit tests in src/render.)
+
+mod common;
+use common::*;
+use kaen::run::{render_one, run, RunOpts};
+use std::process::Command;
+
+const FRAMES_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/golden/frames.txt");
+
+fn tmp(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("kaen-render-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The campfire scene's first frames have committed image hashes (bless with KAEN_BLESS=1).
+#[test]
+fn golden_frame_hashes_of_campfire() {
+    let mut sc = experiment_scene("campfire");
+    sc.steps = 60;
+    let out = tmp("golden");
+    let r = run(
+        &sc,
+        &RunOpts {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
+    let frames = r.summary["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 3, "frames at steps 20, 40, 60");
+    for f in frames {
+        let step = f["step"].as_u64().unwrap();
+        let png = out.join("frames").join(format!("{step:05}.png"));
+        assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    }
+    assert!(out.join("animation.gif").exists());
+    let got: String = frames
+        .iter()
+        .map(|f| format!("campfire {} {}\n", f["step"], f["hash"].as_str().unwrap()))
+        .collect();
+    let _ = std::fs::remove_dir_all(&out);
+    if std::env::var("KAEN_BLESS").is_ok() && std::env::var("CI").is_err() {
+        std::fs::write(FRAMES_FILE, &got).unwrap();
+        return;
+    }
+    assert_eq!(got, std::fs::read_to_string(FRAMES_FILE).unwrap());
+}
+
+/// `render_one` at a step gives the same image as the run's frame at that step.
+#[test]
+fn one_frame_equals_the_runs_frame() {
+    let mut sc = experiment_scene("campfire");
+    sc.steps = 40;
+    let out = tmp("one");
+    let r = run(
+        &sc,
+        &RunOpts {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
+    let png = out.join("single.png");
+    let h = render_one(&sc, 40, &png).unwrap();
+    assert_eq!(
+        format!("{h:016x}"),
+        r.summary["frames"][1]["hash"].as_str().unwrap()
+    );
+    assert!(png.exists());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn no_pictures_cost_nothing_and_change_no_bit() {
+    let with = experiment_scene("campfire");
+    let mut without = with.clone();
+    without.render = None;
+    let (mut a, mut b) = (with.clone(), without.clone());
+    a.steps = 40;
+    b.steps = 40;
+    let (oa, ob) = (tmp("with"), tmp("without"));
+    let ra = run(
+        &a,
+        &RunOpts {
+            out: oa.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
+    let rb = run(
+        &b,
+        &RunOpts {
+            out: ob.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        ra.final_hash, rb.final_hash,
+        "rendering never feeds the state"
+    );
+    assert!(!ob.join("frames").exists() && !ob.join("animation.gif").exists());
+    assert_eq!(rb.summary["frames"].as_array().unwrap().len(), 0);
+    let _ = std::fs::remove_dir_all(&oa);
+    let _ = std::fs::remove_dir_all(&ob);
+}
+
+#[test]
+fn the_render_command_writes_one_frame() {
+    let out = tmp("cli");
+    let png = out.join("f.png");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/fig07_ridge.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_kaen"))
+        .args([
+            "render",
+            scene,
+            "--step",
+            "12",
+            "--out",
+            png.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let o = Command::new(env!("CARGO_BIN_EXE_kaen"))
+        .args(["render", scene, "--step", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&out);
+}
