@@ -143,6 +143,9 @@ pub fn render_layers<N: Real>(
     if o.vortices {
         overlay_vortices(eng, px, &mut frame);
     }
+    if o.arrows {
+        overlay_arrows(eng, px, &mut frame);
+    }
     (frame, flame, smoke)
 }
 
@@ -169,6 +172,39 @@ fn overlay_vortices<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
                     f.rgb[k..k + 3].copy_from_slice(&col);
                 }
             }
+        }
+    }
+}
+
+/// The field's velocity (vortices and wind) as arrows on a 32-pixel lattice: a line from
+/// each lattice point along the velocity (0.1 s of travel), its head marked.
+fn overlay_arrows<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
+    let mut view = crate::field::FieldView::new();
+    view.build(&eng.world.vortices);
+    let wind = crate::field::wind_at(&eng.params.wind, eng.world.step);
+    let (w, h) = (f.width as i64, f.height as i64);
+    let mut plot = |x: i64, y: i64, col: [u8; 3]| {
+        if x >= 0 && y >= 0 && x < w && y < h {
+            let k = ((y * w + x) * 3) as usize;
+            f.rgb[k..k + 3].copy_from_slice(&col);
+        }
+    };
+    let tenth = N::ratio(1, 10);
+    for gy in (16..h).step_by(32) {
+        for gx in (16..w).step_by(32) {
+            let wx = N::from_int(gx).div(px.scale);
+            let wy = eng.params.height.sub(N::from_int(gy).div(px.scale));
+            let (vx, vy) = view.velocity_at(wx, wy, None);
+            let (vx, vy) = (vx.add(wind.0), vy.add(wind.1));
+            let a = px.q8(wx, wy);
+            let b = px.q8(wx.add(vx.mul(tenth)), wy.add(vy.mul(tenth)));
+            let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 256).clamp(1, 64);
+            for i in 0..=n {
+                let x = (a.0 + (b.0 - a.0) * i / n) >> 8;
+                let y = (a.1 + (b.1 - a.1) * i / n) >> 8;
+                plot(x, y, [150, 150, 160]);
+            }
+            plot(b.0 >> 8, b.1 >> 8, [230, 230, 240]);
         }
     }
 }

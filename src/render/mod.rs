@@ -40,6 +40,8 @@ pub struct RenderOpts {
     pub smoke_ramp: ramp::Ramp,
     pub vortices: bool,
     pub gif: bool,
+    /// Overlay the field's velocity as arrows.
+    pub arrows: bool,
     /// Also plot the cross-section of a streamline's ridge against the tent (figure 7).
     pub profile: bool,
 }
@@ -65,6 +67,7 @@ impl RenderOpts {
             vortices: false,
             gif: false,
             profile: false,
+            arrows: false,
         }
     }
 }

@@ -781,6 +781,7 @@ impl<'a> Cx<'a> {
             vortices: r.vortices.as_ref().is_some_and(|b| *b.get_ref()),
             gif: r.gif.as_ref().is_none_or(|b| *b.get_ref()),
             profile: r.profile.as_ref().is_some_and(|b| *b.get_ref()),
+            arrows: r.arrows.as_ref().is_some_and(|b| *b.get_ref()),
         })
     }
 

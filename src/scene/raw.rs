@@ -47,6 +47,7 @@ pub struct Render {
     pub vortices: Option<B>,
     pub gif: Option<B>,
     pub profile: Option<B>,
+    pub arrows: Option<B>,
 }
 
 #[derive(Deserialize)]
