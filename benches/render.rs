@@ -30,8 +30,11 @@ fn opts() -> RenderOpts {
     }
 }
 
+/// (from, to, intensity, is smoke)
+type Seg = ((i64, i64), (i64, i64), u32, bool);
+
 /// 10^5 segments of 2 to 10 pixels, a third of them smoke.
-fn segments() -> Vec<((i64, i64), (i64, i64), u32, bool)> {
+fn segments() -> Vec<Seg> {
     let mut r = Stream::new(3, 3);
     (0..100_000)
         .map(|k| {
