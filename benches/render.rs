@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use kaen::render::composite::{compose, BACKGROUND};
 use kaen::render::filter::low_pass;
-use kaen::render::{ramp, RenderOpts, ZBuffer, SUB};
+use kaen::render::{RenderOpts, ZBuffer, SUB};
 use kaen::rng::Stream;
 
 const W: usize = 1024;
@@ -12,21 +12,8 @@ const H: usize = 768;
 
 fn opts() -> RenderOpts {
     RenderOpts {
-        every: 1,
-        width: W as u32,
-        height: H as u32,
-        exposure: 3,
-        w: 2 * SUB,
-        t_ref: kaen::num::Decimal::int(1),
-        smoke_t_ref: kaen::num::Decimal::int(1),
-        l_ref: 4 * SUB,
-        k_q16: 65536,
-        flame_ramp: ramp::FLAME,
-        smoke_ramp: ramp::CHIMNEY,
-        vortices: false,
         gif: false,
-        profile: false,
-        arrows: false,
+        ..RenderOpts::with_size(W as u32, H as u32)
     }
 }
 

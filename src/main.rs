@@ -70,6 +70,20 @@ enum Cmd {
     },
 }
 
+/// A failed run: a scene the format cannot hold is bad input (2), a write failure is 1.
+fn run_failed(e: RunError) -> ExitCode {
+    match e {
+        RunError::Scene(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+        RunError::Io(e) => {
+            eprintln!("kaen: cannot write outputs: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
 /// A bad command-line value: one line, exit status 2, like a bad scene value.
 fn cli_error(scene: &str, key: &str, msg: &str) -> ExitCode {
     eprintln!("{scene}: command line: --{key}: {msg}");
@@ -158,14 +172,7 @@ fn main() -> ExitCode {
                     );
                     ExitCode::SUCCESS
                 }
-                Err(RunError::Scene(e)) => {
-                    eprintln!("{e}");
-                    ExitCode::from(2)
-                }
-                Err(RunError::Io(e)) => {
-                    eprintln!("kaen: cannot write outputs: {e}");
-                    ExitCode::from(1)
-                }
+                Err(e) => run_failed(e),
             }
         }
         Cmd::Render { common, step, out } => {
@@ -195,14 +202,7 @@ fn main() -> ExitCode {
                     );
                     ExitCode::SUCCESS
                 }
-                Err(RunError::Scene(e)) => {
-                    eprintln!("{e}");
-                    ExitCode::from(2)
-                }
-                Err(RunError::Io(e)) => {
-                    eprintln!("kaen: cannot write the frame: {e}");
-                    ExitCode::from(1)
-                }
+                Err(e) => run_failed(e),
             }
         }
         Cmd::Hash { common } => {

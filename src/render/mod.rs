@@ -52,9 +52,14 @@ impl RenderOpts {
         let (w, h) = (scene.width.d.to_f64(), scene.height.d.to_f64());
         // The aspect ratio only sizes the image; it never feeds the state.
         let height = ((640.0 * h / w).round() as u32).clamp(16, 4096);
+        Self::with_size(640, height)
+    }
+
+    /// The defaults of every key (see docs/rendering.md) for a frame of this size.
+    pub fn with_size(width: u32, height: u32) -> RenderOpts {
         RenderOpts {
             every: 1,
-            width: 640,
+            width,
             height,
             exposure: 3,
             w: 2 * SUB,
