@@ -441,3 +441,30 @@ fn masks_from_rows_and_from_an_image() {
     let err = kaen::scene::load_str("t.toml", &missing).unwrap_err();
     assert_eq!(err.key, "fuel[0].image");
 }
+
+/// A source on a path emits where the path is at that step (linear between keyframes).
+#[test]
+fn a_source_follows_its_path() {
+    let src = format!(
+        "{}\n[particles]\nalpha = 1.0\n[[source]]\nshape = \"point\"\nx = 1.0\ny = 1.0\nrate = 1\nT0 = 1.0\npath = [{{ time = 0.0, x = 1.0, y = 1.0 }}, {{ time = 1.0, x = 3.0, y = 2.0 }}]\n",
+        header(60)
+    );
+    let mut e = engine::<I16F16>(&src);
+    for _ in 0..60 {
+        e.step();
+    }
+    let ps = &e.world.particles;
+    // Particle k was born in step k (never moving: no field, no buoyancy).
+    for (k, want) in [
+        (0usize, (1.0, 1.0)),
+        (25, (2.0, 1.5)),
+        (50, (3.0, 2.0)),
+        (59, (3.0, 2.0)),
+    ] {
+        let i = ps.id.iter().position(|&id| id == k as u64).unwrap();
+        assert!(
+            (ps.x[i].to_f64() - want.0).abs() < 1e-3 && (ps.y[i].to_f64() - want.1).abs() < 1e-3,
+            "particle {k}"
+        );
+    }
+}

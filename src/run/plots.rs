@@ -237,7 +237,6 @@ pub struct Snapshot {
 }
 
 pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), String> {
-    register_font();
     let side = 640u32;
     let (w, h) = if s.width >= s.height {
         (
@@ -250,23 +249,7 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
             side,
         )
     };
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(8)
-            .x_label_area_size(28)
-            .y_label_area_size(36)
-            .build_cartesian_2d(0.0..s.width, 0.0..s.height)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+    domain_plot(path, title, (w, h), (s.width, s.height), |chart, _| {
         chart
             .draw_series(s.cells.iter().map(|&(x, y, side, _, st)| {
                 let col = match st {
@@ -308,9 +291,8 @@ pub fn draw_snapshot(path: &Path, title: &str, s: &Snapshot) -> Result<(), Strin
                 Circle::new((x, y), 1, col.filled())
             }))
             .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    write_png(path, w, h, &buf)
+        Ok(())
+    })
 }
 
 /// A map of fuel cells coloured by temperature (dark red to yellow, up to the hottest cell);
@@ -322,25 +304,8 @@ pub fn draw_fuel_map(
     height: f64,
     cells: &[(f64, f64, f64, f64, crate::fuel::CellState)],
 ) -> Result<(), String> {
-    register_font();
     let (w, h) = (900u32, ((900.0 * height / width) as u32).clamp(240, 900));
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(8)
-            .x_label_area_size(28)
-            .y_label_area_size(36)
-            .build_cartesian_2d(0.0..width, 0.0..height)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+    domain_plot(path, title, (w, h), (width, height), |chart, root| {
         let tmax = cells.iter().map(|c| c.3).fold(1e-9, f64::max);
         chart
             .draw_series(cells.iter().map(|&(x, y, side, t, st)| {
@@ -364,6 +329,47 @@ pub fn draw_fuel_map(
             ("sans-serif", 14).into_font().color(&BLACK),
         ))
         .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+type DomainChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A picture in domain coordinates (y up), `size` pixels: axes without a mesh, then `body`.
+fn domain_plot(
+    path: &Path,
+    title: &str,
+    size: (u32, u32),
+    domain: (f64, f64),
+    body: impl FnOnce(
+        &mut DomainChart,
+        &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    ) -> Result<(), String>,
+) -> Result<(), String> {
+    register_font();
+    let (w, h) = size;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(0.0..domain.0, 0.0..domain.1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        body(&mut chart, &root)?;
         root.present().map_err(|e| e.to_string())?;
     }
     write_png(path, w, h, &buf)
