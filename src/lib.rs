@@ -3,6 +3,7 @@
 //!
 //! See ARCHITECTURE.md for the bird's-eye view and the invariants.
 
+pub mod accuracy;
 pub mod field;
 pub mod fuel;
 pub mod grid;

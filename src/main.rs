@@ -63,6 +63,18 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run the accuracy study of a ladder file (experiments/accuracy.toml): accuracy.csv and
+    /// accuracy.png, errors against the f64 reference and time per step.
+    Accuracy {
+        /// The ladder file.
+        ladder: String,
+        /// Output directory (default: runs/<scene name>-accuracy).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
@@ -200,6 +212,35 @@ fn main() -> ExitCode {
                         kaen::hash::hex(h),
                         out.display()
                     );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => run_failed(e),
+            }
+        }
+        Cmd::Accuracy {
+            ladder,
+            out,
+            threads,
+        } => {
+            if let Some(t) = threads {
+                if t == 0 || t > 1024 {
+                    return cli_error(&ladder, "threads", "must lie in [1, 1024]");
+                }
+                let _ = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build_global();
+            }
+            match kaen::run::study::accuracy_study(&ladder, out) {
+                Ok(rows) => {
+                    println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
+                    println!("|---|---|---|---|---|---|---|");
+                    for r in rows {
+                        let ms = r[8].parse::<f64>().unwrap_or(0.0) * 1e3;
+                        println!(
+                            "| {} | {} | {} | {} | {} | {ms:.2} | {} |",
+                            r[0], r[3], r[4], r[5], r[6], r[9]
+                        );
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => run_failed(e),

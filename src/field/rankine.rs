@@ -30,6 +30,9 @@ pub struct FieldView<N: Real> {
     pub r2: Vec<N>,
     pub omega: Vec<N>,
     pub gamma: Vec<N>,
+    /// With a tail cut-off: the squared radius beyond which each vortex is left out.
+    pub cut2: Vec<N>,
+    pub cutoff: bool,
 }
 
 impl<N: Real> FieldView<N> {
@@ -40,11 +43,21 @@ impl<N: Real> FieldView<N> {
             r2: Vec::new(),
             omega: Vec::new(),
             gamma: Vec::new(),
+            cut2: Vec::new(),
+            cutoff: false,
         }
     }
 
     /// Refills the view from the vortices (reusing the buffers).
     pub fn build(&mut self, v: &Vortices<N>) {
+        self.build_with(v, None);
+    }
+
+    /// As `build`, with the 1/r tail cut off beyond `cutoff` times each vortex's radius (an
+    /// approximation that trades accuracy for time; SPEC's faithful default is `None`).
+    pub fn build_with(&mut self, v: &Vortices<N>, cutoff: Option<i64>) {
+        self.cut2.clear();
+        self.cutoff = cutoff.is_some();
         self.x.clear();
         self.y.clear();
         self.r2.clear();
@@ -58,6 +71,10 @@ impl<N: Real> FieldView<N> {
             self.r2.push(r.mul(r));
             self.omega.push(v.v_r[i].div(r).mul(s));
             self.gamma.push(v.v_r[i].mul(r).mul(s));
+            if let Some(c) = cutoff {
+                let rc = r.mul_ratio(c, 1);
+                self.cut2.push(rc.mul(rc));
+            }
         }
     }
 
@@ -79,13 +96,11 @@ impl<N: Real> FieldView<N> {
             if Some(k) == skip {
                 continue;
             }
-            let (vx, vy) = rankine(
-                px.sub(self.x[k]),
-                py.sub(self.y[k]),
-                self.r2[k],
-                self.omega[k],
-                self.gamma[k],
-            );
+            let (dx, dy) = (px.sub(self.x[k]), py.sub(self.y[k]));
+            if self.cutoff && dx.mul(dx).add(dy.mul(dy)) > self.cut2[k] {
+                continue;
+            }
+            let (vx, vy) = rankine(dx, dy, self.r2[k], self.omega[k], self.gamma[k]);
             ax = N::acc_add(ax, vx);
             ay = N::acc_add(ay, vy);
         }

@@ -323,3 +323,4 @@ fn write_run<N: Real>(
 
 mod figures;
 pub mod frames;
+pub mod study;

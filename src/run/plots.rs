@@ -374,3 +374,65 @@ fn domain_plot(
     }
     write_png(path, w, h, &buf)
 }
+
+/// Settings as labelled points: time per step (ms, x) against an error (y, log scale).
+pub fn draw_pareto(path: &Path, title: &str, points: &[(String, f64, f64)]) -> Result<(), String> {
+    register_font();
+    let mut buf = vec![255u8; (W * H * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (W, H)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let xs: Vec<f64> = points.iter().map(|p| p.1).filter(|v| *v > 0.0).collect();
+        let ys: Vec<f64> = points.iter().map(|p| p.2.max(1e-12)).collect();
+        let (x0, x1) = (
+            xs.iter().cloned().fold(f64::INFINITY, f64::min),
+            xs.iter().cloned().fold(0.0, f64::max),
+        );
+        let (y0, y1) = (
+            ys.iter().cloned().fold(f64::INFINITY, f64::min),
+            ys.iter().cloned().fold(0.0, f64::max),
+        );
+        let (x0, x1) = if x0.is_finite() && x1 > x0 {
+            (x0 / 1.3, x1 * 1.3)
+        } else {
+            (0.1, 10.0)
+        };
+        let (y0, y1) = if y0.is_finite() && y1 > y0 {
+            (y0 / 3.0, y1 * 3.0)
+        } else {
+            (1e-9, 1.0)
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(14)
+            .x_label_area_size(42)
+            .y_label_area_size(72)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("time per step (ms)")
+            .y_desc("RMS position error")
+            .label_style(("sans-serif", 14))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, (label, x, y)) in points.iter().enumerate() {
+            let col = COLORS[i % COLORS.len()];
+            let p = (x.max(x0), y.max(y0));
+            chart
+                .draw_series(std::iter::once(Circle::new(p, 5, col.filled())))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    p,
+                    ("sans-serif", 14).into_font().color(&col),
+                )))
+                .map_err(|e| e.to_string())?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    write_png(path, W, H, &buf)
+}

@@ -31,6 +31,8 @@ pub struct Params<N: Real> {
     pub fuels: Vec<FuelP<N>>,
     pub radius_edges: Vec<N>,
     pub output: OutputOpts,
+    /// Approximation (off by default): cut the vortices' 1/r tail beyond this many radii.
+    pub tail_cutoff: Option<i64>,
 }
 
 #[derive(Clone, Debug)]
@@ -395,6 +397,7 @@ impl<N: Real> Params<N> {
             fuels,
             radius_edges,
             output: sc.output.clone(),
+            tail_cutoff: None,
         })
     }
 }

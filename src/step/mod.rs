@@ -213,7 +213,11 @@ impl<N: Real> Engine<N> {
         }) {
             rep.particle_births += n;
         }
-        self.timed(Pass::FieldView, |e| e.scratch.view.build(&e.world.vortices));
+        self.timed(Pass::FieldView, |e| {
+            e.scratch
+                .view
+                .build_with(&e.world.vortices, e.params.tail_cutoff)
+        });
         self.timed(Pass::Grid, |e| {
             let ps = &e.world.particles;
             e.scratch.grid.build(&ps.x, &ps.y)

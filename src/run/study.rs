@@ -1,0 +1,164 @@
+//! `kaen accuracy LADDER`: the accuracy study's runner (see `crate::accuracy`), writing
+//! `accuracy.csv` and the error-versus-time plot `accuracy.png`.
+
+use super::plots::draw_pareto;
+use super::RunError;
+use crate::accuracy::{compare, ladder, reference, run_setting};
+use crate::num::Numeric;
+use crate::scene::{self, SceneError};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Ladder {
+    /// The scene, relative to the ladder file.
+    scene: String,
+    steps: u64,
+    numerics: Vec<String>,
+    #[serde(default)]
+    tail_cutoffs: Vec<i64>,
+}
+
+fn bad(file: &str, src: &str, offset: usize, key: &str, msg: String) -> RunError {
+    let loc = scene::Loc::of_offset(src, offset);
+    RunError::Scene(SceneError {
+        file: file.to_string(),
+        line: loc.line.max(1),
+        col: loc.col,
+        key: key.to_string(),
+        msg,
+    })
+}
+
+pub const HEADER: [&str; 11] = [
+    "setting",
+    "numeric",
+    "tail_cutoff",
+    "position_rms",
+    "temperature_rms",
+    "vortex_rms",
+    "stats_diff",
+    "matched",
+    "seconds_per_step",
+    "speedup",
+    "saturations",
+];
+
+/// Runs the ladder; returns the rows written (for the README table).
+pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String>>, RunError> {
+    let src = std::fs::read_to_string(path).map_err(|e| {
+        RunError::Scene(SceneError {
+            file: path.into(),
+            line: 0,
+            col: 0,
+            key: String::new(),
+            msg: format!("cannot read ladder file: {e}"),
+        })
+    })?;
+    let l: Ladder = toml::from_str(&src).map_err(|e| {
+        bad(
+            path,
+            &src,
+            e.span().map(|s| s.start).unwrap_or(0),
+            &scene::error::key_at(&src, e.span().map(|s| s.start).unwrap_or(0)),
+            e.message().to_string(),
+        )
+    })?;
+    let at = |k: &str| src.find(&format!("{k} =")).unwrap_or(0);
+    if l.steps == 0 || l.steps > 100_000 {
+        return Err(bad(
+            path,
+            &src,
+            at("steps"),
+            "steps",
+            format!("{} must lie in [1, 100000]", l.steps),
+        ));
+    }
+    let mut numerics = Vec::new();
+    for n in &l.numerics {
+        numerics.push(Numeric::parse(n).ok_or_else(|| {
+            bad(
+                path,
+                &src,
+                at("numerics"),
+                "numerics",
+                format!("unknown number format `{n}`"),
+            )
+        })?);
+    }
+    if let Some(c) = l.tail_cutoffs.iter().find(|c| !(1..=1000).contains(*c)) {
+        return Err(bad(
+            path,
+            &src,
+            at("tail_cutoffs"),
+            "tail_cutoffs",
+            format!("{c} must lie in [1, 1000] (multiples of R)"),
+        ));
+    }
+    let scene_path = Path::new(path)
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&l.scene);
+    let sc = scene::load_file(&scene_path.to_string_lossy()).map_err(RunError::Scene)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-accuracy", sc.name)));
+    let settings = ladder(&numerics, sc.numeric, &l.tail_cutoffs);
+    // Check every setting converts before anything runs or is written.
+    for s in settings.iter().chain([&reference()]) {
+        crate::with_numeric!(s.numeric, N => {
+            crate::scene::params::Params::<N>::from_scene(&sc).map_err(RunError::Scene)?;
+        });
+    }
+    let r = run_setting(&sc, &reference(), l.steps).map_err(RunError::Scene)?;
+    let mut rows = Vec::new();
+    let mut points = Vec::new();
+    for s in &settings {
+        let o = run_setting(&sc, s, l.steps).map_err(RunError::Scene)?;
+        let e = compare(&o, &r);
+        points.push((s.label(), o.seconds_per_step * 1e3, e.position_rms));
+        rows.push(vec![
+            s.label(),
+            s.numeric.name().to_string(),
+            s.tail_cutoff
+                .map(|c| c.to_string())
+                .unwrap_or_else(|| "none".into()),
+            format!("{:.6e}", e.position_rms),
+            format!("{:.6e}", e.temperature_rms),
+            format!("{:.6e}", e.vortex_rms),
+            format!("{:.6e}", e.stats_diff),
+            e.matched.to_string(),
+            format!("{:.6e}", o.seconds_per_step),
+            format!("{:.3}", r.seconds_per_step / o.seconds_per_step.max(1e-12)),
+            o.saturations.to_string(),
+        ]);
+    }
+    let partial = out.with_file_name(format!(
+        "{}.partial-{}",
+        out.file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", partial.display()));
+    std::fs::create_dir_all(&partial).map_err(|e| io(&e))?;
+    let mut w = csv::Writer::from_path(partial.join("accuracy.csv")).map_err(|e| io(&e))?;
+    w.write_record(HEADER).map_err(|e| io(&e))?;
+    for row in &rows {
+        w.write_record(row).map_err(|e| io(&e))?;
+    }
+    w.flush().map_err(|e| io(&e))?;
+    draw_pareto(
+        &partial.join("accuracy.png"),
+        &format!(
+            "{}: position error against time per step ({} steps; reference f64)",
+            sc.name, l.steps
+        ),
+        &points,
+    )
+    .map_err(RunError::Io)?;
+    if out.exists() {
+        std::fs::remove_dir_all(&out).map_err(|e| io(&e))?;
+    }
+    std::fs::rename(&partial, &out).map_err(|e| io(&e))?;
+    Ok(rows)
+}
