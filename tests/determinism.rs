@@ -17,7 +17,8 @@ fn scenes() -> Vec<String> {
         .unwrap()
         .filter_map(|e| {
             let p = e.ok()?.path();
-            (p.extension()? == "toml")
+            // accuracy.toml is the accuracy study's ladder, not a scene.
+            (p.extension()? == "toml" && p.file_stem()? != "accuracy")
                 .then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
         })
         .collect();
