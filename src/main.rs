@@ -75,6 +75,15 @@ enum Cmd {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Time per step against particles and vortices (experiments/scaling.toml): scaling.csv
+    /// and the log-log scaling.png.
+    Scaling {
+        /// The ladder file.
+        ladder: String,
+        /// Output directory (default: runs/<scene name>-scaling).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
@@ -239,6 +248,33 @@ fn main() -> ExitCode {
                         println!(
                             "| {} | {} | {} | {} | {} | {ms:.2} | {} |",
                             r[0], r[3], r[4], r[5], r[6], r[9]
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => run_failed(e),
+            }
+        }
+        Cmd::Scaling { ladder, out } => {
+            match kaen::run::scaling::scaling_study(&ladder, out) {
+                Ok(points) => {
+                    println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
+                    println!("|---|---|---|---|---|");
+                    for p in points {
+                        let pass = |q| {
+                            p.passes
+                                .iter()
+                                .find(|(r, _)| *r == q)
+                                .map(|(_, s)| s * 1e3)
+                                .unwrap_or(0.0)
+                        };
+                        println!(
+                            "| {} | {} | {:.2} | {:.2} | {:.2} |",
+                            p.particles,
+                            p.vortices,
+                            p.total * 1e3,
+                            pass(kaen::step::Pass::Neighbours),
+                            pass(kaen::step::Pass::ParticleField)
                         );
                     }
                     ExitCode::SUCCESS

@@ -110,3 +110,31 @@ fn the_accuracy_command_writes_its_table_and_plot() {
     assert!(!out2.exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_scaling_command_writes_its_table_and_plot() {
+    let d = std::env::temp_dir().join(format!("kaen-scale-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let ladder = d.join("scaling.toml");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
+    std::fs::write(&ladder, format!("scene = \"{scene}\"\nsteps = 1\ndensity = 2000.0\nparticles = [500, 2000]\nbase_vortices = 10\nvortices = [5, 20]\nbase_particles = 500\n")).unwrap();
+    let out = d.join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_kaen"))
+        .args([
+            "scaling",
+            ladder.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("scaling.csv")).unwrap();
+    assert!(csv.starts_with("particles,vortices,pass,seconds_per_step\n"));
+    assert!(csv.lines().any(|l| l.starts_with("2000,10,neighbours,")));
+    assert!(csv.lines().any(|l| l.starts_with("500,20,particle-field,")));
+    assert!(std::fs::read(out.join("scaling.png"))
+        .unwrap()
+        .starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_dir_all(&d);
+}

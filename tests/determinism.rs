@@ -17,8 +17,10 @@ fn scenes() -> Vec<String> {
         .unwrap()
         .filter_map(|e| {
             let p = e.ok()?.path();
-            // accuracy.toml is the accuracy study's ladder, not a scene.
-            (p.extension()? == "toml" && p.file_stem()? != "accuracy")
+            // accuracy.toml and scaling.toml are the studies' ladders, not scenes.
+            (p.extension()? == "toml"
+                && p.file_stem()? != "accuracy"
+                && p.file_stem()? != "scaling")
                 .then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
         })
         .collect();

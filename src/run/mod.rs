@@ -323,4 +323,5 @@ fn write_run<N: Real>(
 
 mod figures;
 pub mod frames;
+pub mod scaling;
 pub mod study;
