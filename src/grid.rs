@@ -88,6 +88,25 @@ impl<N: Real> Grid<N> {
         }
     }
 
+    /// The points in cell order: `order()[k]` is the index of the k-th point.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Calls `f(k)` with the cell-order positions (not the indices) of the points in the 3x3
+    /// cells around (px, py): for loops over arrays copied into cell order.
+    #[inline]
+    pub fn for_each_near_sorted(&self, px: N, py: N, mut f: impl FnMut(usize)) {
+        let cx = self.coord(px, self.nx);
+        let cy = self.coord(py, self.ny);
+        for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {
+            let row = gy * self.nx;
+            let c0 = (row + (cx - 1).max(0)) as usize;
+            let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
+            (self.start[c0] as usize..self.start[c1 + 1] as usize).for_each(&mut f);
+        }
+    }
+
     /// Calls `f(j)` for every point in the 3x3 cells around (px, py), the point's own index
     /// included if it is one of them.
     #[inline]

@@ -123,6 +123,13 @@ fn grid_equals_brute_force<N: Real>() {
     assert_eq!(got.heat, reference.heat);
     assert_eq!(got.fx, reference.fx);
     assert_eq!(got.fy, reference.fy);
+    // And in the grid's cell order (what the step runs), written back in particle order.
+    let mut sorted = kaen::particle::interaction::Sorted::new();
+    let mut got2 = Sums::new();
+    kaen::particle::interaction::grid_sums(ps, &grid, &e.params.p, want, &mut sorted, &mut got2);
+    assert_eq!(got2.heat, reference.heat);
+    assert_eq!(got2.fx, reference.fx);
+    assert_eq!(got2.fy, reference.fy);
     assert!(
         got.heat.iter().any(|h| *h > N::ZERO),
         "the test sees interactions"

@@ -135,6 +135,106 @@ pub fn neighbour_sums<N: Real>(
         .sum()
 }
 
+/// Positions and temperatures copied into the grid's cell order, so that a particle's
+/// neighbours sit next to each other in memory (the sums are exact, so the order of the
+/// terms cannot change a bit).
+#[derive(Clone, Debug, Default)]
+pub struct Sorted<N: Real> {
+    pub x: Vec<N>,
+    pub y: Vec<N>,
+    pub temp: Vec<N>,
+    pub out: Sums<N>,
+}
+
+impl<N: Real> Sorted<N> {
+    pub fn new() -> Self {
+        Sorted {
+            x: Vec::new(),
+            y: Vec::new(),
+            temp: Vec::new(),
+            out: Sums::new(),
+        }
+    }
+}
+
+/// The sums of every particle over the grid, computed in cell order and written back in
+/// particle order; equal bit for bit to [`neighbour_sums`] over the grid.
+pub fn grid_sums<N: Real>(
+    ps: &Particles<N>,
+    grid: &Grid<N>,
+    k: &ParticleP<N>,
+    want: Wanted,
+    sorted: &mut Sorted<N>,
+    out: &mut Sums<N>,
+) -> u64 {
+    let order = grid.order();
+    let n = order.len();
+    sorted.x.clear();
+    sorted.y.clear();
+    sorted.temp.clear();
+    for &i in order {
+        sorted.x.push(ps.x[i as usize]);
+        sorted.y.push(ps.y[i as usize]);
+        sorted.temp.push(ps.temp[i as usize]);
+    }
+    let view = Particles {
+        id: Vec::new(),
+        kind: Vec::new(),
+        x: std::mem::take(&mut sorted.x),
+        y: std::mem::take(&mut sorted.y),
+        vx: Vec::new(),
+        vy: Vec::new(),
+        temp: std::mem::take(&mut sorted.temp),
+        age: Vec::new(),
+    };
+    let s = &mut sorted.out;
+    s.heat.resize(n, N::ZERO);
+    s.fx.resize(n, N::ZERO);
+    s.fy.resize(n, N::ZERO);
+    let sats: u64 = s
+        .heat
+        .par_chunks_mut(CHUNK)
+        .zip(s.fx.par_chunks_mut(CHUNK))
+        .zip(s.fy.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, ((h, fx), fy))| {
+            sat::measure(|| {
+                for o in 0..h.len() {
+                    let kpos = c * CHUNK + o;
+                    let near = SortedNear(grid);
+                    let r = sums_for(&view, k, want, kpos, &near);
+                    h[o] = r.0;
+                    fx[o] = r.1;
+                    fy[o] = r.2;
+                }
+            })
+            .1
+        })
+        .sum();
+    out.heat.resize(n, N::ZERO);
+    out.fx.resize(n, N::ZERO);
+    out.fy.resize(n, N::ZERO);
+    for (kpos, &i) in order.iter().enumerate() {
+        out.heat[i as usize] = s.heat[kpos];
+        out.fx[i as usize] = s.fx[kpos];
+        out.fy[i as usize] = s.fy[kpos];
+    }
+    sorted.x = view.x;
+    sorted.y = view.y;
+    sorted.temp = view.temp;
+    sats
+}
+
+/// The grid listing cell-order positions.
+struct SortedNear<'a, N: Real>(&'a Grid<N>);
+
+impl<N: Real> Neighbours<N> for SortedNear<'_, N> {
+    #[inline]
+    fn visit(&self, px: N, py: N, f: impl FnMut(usize)) {
+        self.0.for_each_near_sorted(px, py, f)
+    }
+}
+
 /// The same sums over all pairs, O(N²): the reference the grid must match.
 pub fn brute_force<N: Real>(ps: &Particles<N>, k: &ParticleP<N>, want: Wanted) -> Sums<N> {
     let mut out = Sums::new();

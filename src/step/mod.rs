@@ -38,6 +38,7 @@ struct Scratch<N: Real> {
     field_x: Vec<N>,
     field_y: Vec<N>,
     sums: Sums<N>,
+    sorted: interaction::Sorted<N>,
     vort_vx: Vec<N>,
     vort_vy: Vec<N>,
     keep: Vec<bool>,
@@ -98,6 +99,7 @@ impl<N: Real> Engine<N> {
             field_x: Vec::new(),
             field_y: Vec::new(),
             sums: Sums::new(),
+            sorted: interaction::Sorted::new(),
             vort_vx: Vec::new(),
             vort_vy: Vec::new(),
             keep: Vec::new(),
@@ -254,11 +256,12 @@ impl<N: Real> Engine<N> {
             force: self.plan.force,
         };
         if let Some(s) = self.timed(Pass::Neighbours, |e| {
-            interaction::neighbour_sums(
+            interaction::grid_sums(
                 &e.world.particles,
                 &e.scratch.grid,
                 &e.params.p,
                 want,
+                &mut e.scratch.sorted,
                 &mut e.scratch.sums,
             )
         }) {
