@@ -97,30 +97,29 @@ impl<N: Real> Grid<N> {
     /// cells around (px, py): for loops over arrays copied into cell order.
     #[inline]
     pub fn for_each_near_sorted(&self, px: N, py: N, mut f: impl FnMut(usize)) {
-        let cx = self.coord(px, self.nx);
-        let cy = self.coord(py, self.ny);
-        for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {
-            let row = gy * self.nx;
-            let c0 = (row + (cx - 1).max(0)) as usize;
-            let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
-            (self.start[c0] as usize..self.start[c1 + 1] as usize).for_each(&mut f);
-        }
+        self.rows_near(px, py, |a, b| (a..b).for_each(&mut f));
     }
 
     /// Calls `f(j)` for every point in the 3x3 cells around (px, py), the point's own index
     /// included if it is one of them.
     #[inline]
     pub fn for_each_near(&self, px: N, py: N, mut f: impl FnMut(usize)) {
+        self.rows_near(px, py, |a, b| {
+            self.order[a..b].iter().for_each(|&j| f(j as usize))
+        });
+    }
+
+    /// The ranges of cell-order positions of the (up to) three rows of the 3x3 block around
+    /// (px, py): the cells of one row are contiguous in `order`.
+    #[inline]
+    fn rows_near(&self, px: N, py: N, mut f: impl FnMut(usize, usize)) {
         let cx = self.coord(px, self.nx);
         let cy = self.coord(py, self.ny);
         for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {
             let row = gy * self.nx;
             let c0 = (row + (cx - 1).max(0)) as usize;
             let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
-            // Cells c0..=c1 are contiguous in `order`.
-            for &j in &self.order[self.start[c0] as usize..self.start[c1 + 1] as usize] {
-                f(j as usize);
-            }
+            f(self.start[c0] as usize, self.start[c1 + 1] as usize);
         }
     }
 }

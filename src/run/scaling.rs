@@ -8,7 +8,7 @@ use super::RunError;
 use crate::num::Real;
 use crate::rng::Stream;
 use crate::scene::params::Params;
-use crate::scene::{self, Kind, SceneError};
+use crate::scene::{self, Kind};
 use crate::state::{NewVortex, Phase};
 use crate::step::{Engine, Pass, Plan};
 use serde::Deserialize;
@@ -124,36 +124,8 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
 }
 
 pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, RunError> {
-    let src = std::fs::read_to_string(path).map_err(|e| {
-        RunError::Scene(SceneError {
-            file: path.into(),
-            line: 0,
-            col: 0,
-            key: String::new(),
-            msg: format!("cannot read ladder file: {e}"),
-        })
-    })?;
-    let l: Ladder = toml::from_str(&src).map_err(|e| {
-        let at = e.span().map(|s| s.start).unwrap_or(0);
-        let loc = scene::Loc::of_offset(&src, at);
-        RunError::Scene(SceneError {
-            file: path.into(),
-            line: loc.line,
-            col: loc.col,
-            key: scene::error::key_at(&src, at),
-            msg: e.message().to_string(),
-        })
-    })?;
-    let fail = |key: &str, msg: &str| {
-        let loc = scene::Loc::of_offset(&src, src.find(&format!("{key} =")).unwrap_or(0));
-        RunError::Scene(SceneError {
-            file: path.into(),
-            line: loc.line,
-            col: loc.col,
-            key: key.into(),
-            msg: msg.into(),
-        })
-    };
+    let (l, src): (Ladder, String) = super::study::read_ladder(path)?;
+    let fail = |key: &str, msg: &str| super::study::bad_key(path, &src, key, msg.into());
     if !(l.density > 0.0 && l.density.is_finite()) {
         return Err(fail("density", "must be a positive number"));
     }

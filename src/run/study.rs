@@ -20,6 +20,43 @@ struct Ladder {
     tail_cutoffs: Vec<i64>,
 }
 
+/// Reads and parses a study's ladder file; errors are one line at the file's place.
+pub(crate) fn read_ladder<T: serde::de::DeserializeOwned>(
+    path: &str,
+) -> Result<(T, String), RunError> {
+    let src = std::fs::read_to_string(path).map_err(|e| {
+        RunError::Scene(SceneError {
+            file: path.into(),
+            line: 0,
+            col: 0,
+            key: String::new(),
+            msg: format!("cannot read ladder file: {e}"),
+        })
+    })?;
+    let l = toml::from_str(&src).map_err(|e| {
+        let at = e.span().map(|s| s.start).unwrap_or(0);
+        bad(
+            path,
+            &src,
+            at,
+            &scene::error::key_at(&src, at),
+            e.message().to_string(),
+        )
+    })?;
+    Ok((l, src))
+}
+
+/// A bad ladder value: one line naming the file, the line of `key` and the key.
+pub(crate) fn bad_key(file: &str, src: &str, key: &str, msg: String) -> RunError {
+    bad(
+        file,
+        src,
+        src.find(&format!("{key} =")).unwrap_or(0),
+        key,
+        msg,
+    )
+}
+
 fn bad(file: &str, src: &str, offset: usize, key: &str, msg: String) -> RunError {
     let loc = scene::Loc::of_offset(src, offset);
     RunError::Scene(SceneError {
@@ -47,24 +84,7 @@ pub const HEADER: [&str; 11] = [
 
 /// Runs the ladder; returns the rows written (for the README table).
 pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String>>, RunError> {
-    let src = std::fs::read_to_string(path).map_err(|e| {
-        RunError::Scene(SceneError {
-            file: path.into(),
-            line: 0,
-            col: 0,
-            key: String::new(),
-            msg: format!("cannot read ladder file: {e}"),
-        })
-    })?;
-    let l: Ladder = toml::from_str(&src).map_err(|e| {
-        bad(
-            path,
-            &src,
-            e.span().map(|s| s.start).unwrap_or(0),
-            &scene::error::key_at(&src, e.span().map(|s| s.start).unwrap_or(0)),
-            e.message().to_string(),
-        )
-    })?;
+    let (l, src): (Ladder, String) = read_ladder(path)?;
     let at = |k: &str| src.find(&format!("{k} =")).unwrap_or(0);
     if l.steps == 0 || l.steps > 100_000 {
         return Err(bad(
