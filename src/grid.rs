@@ -112,7 +112,7 @@ impl<N: Real> Grid<N> {
     /// The ranges of cell-order positions of the (up to) three rows of the 3x3 block around
     /// (px, py): the cells of one row are contiguous in `order`.
     #[inline]
-    fn rows_near(&self, px: N, py: N, mut f: impl FnMut(usize, usize)) {
+    pub fn rows_near(&self, px: N, py: N, mut f: impl FnMut(usize, usize)) {
         let cx = self.coord(px, self.nx);
         let cy = self.coord(py, self.ny);
         for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {

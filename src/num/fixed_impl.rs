@@ -21,12 +21,10 @@ macro_rules! round_shr {
         if s == 0 {
             v
         } else {
+            // Ties away from zero without a branch: for v < 0, -((-v + half) >> s) equals
+            // (v + half - 1) >> s (arithmetic shift), since 2^s - half = half.
             let half: $W = 1 << (s - 1);
-            if v >= 0 {
-                (v + half) >> s
-            } else {
-                -((-v + half) >> s)
-            }
+            (v + half - ((v < 0) as $W)) >> s
         }
     }};
 }
@@ -204,6 +202,20 @@ macro_rules! impl_fixed {
 
             #[inline]
             fn norm2_mul(dx: Self, dy: Self, k: Self) -> Self {
+                if $narrow && k.to_bits() >= 0 {
+                    // 32-bit raw values: the same roundings in u64 while the product fits
+                    // (every in-range pair of the kernels); the i128 code below otherwise.
+                    let (a, b) = (dx.to_bits() as i64, dy.to_bits() as i64);
+                    let n2 = (a * a) as u64 + (b * b) as u64;
+                    let k = k.to_bits() as u64;
+                    let half = 1u64 << ($F - 1);
+                    let lo = ((n2 & ((1u64 << $F) - 1)) * k + half) >> $F;
+                    if let Some(p) = (n2 >> $F).checked_mul(k).and_then(|h| h.checked_add(lo)) {
+                        if let Some(p) = p.checked_add(half) {
+                            return sat_from_wide((p >> $F).min(i64::MAX as u64) as $W);
+                        }
+                    }
+                }
                 let (a, b) = (dx.to_bits() as i128, dy.to_bits() as i128);
                 let n2 = a * a + b * b; // 2F fractional bits, exact
                                         // n2 * k has 3F fractional bits; n2 < 2^127 only while n2 < 2^(127-bits(k)),
@@ -243,6 +255,16 @@ macro_rules! impl_fixed {
                 let q = (gm + n2 / 2) / n2;
                 let q = q as i128;
                 sat_from_i128(if g.to_bits() < 0 { -q } else { q })
+            }
+
+            #[inline]
+            fn table_index(self, bits: u32) -> usize {
+                let r = self.to_bits().max(0) as u64;
+                if bits <= $F {
+                    (r >> ($F - bits)) as usize
+                } else {
+                    (r << (bits - $F)) as usize
+                }
             }
 
             #[inline]

@@ -106,6 +106,10 @@ impl Real for f64 {
         }
     }
     #[inline]
+    fn table_index(self, bits: u32) -> usize {
+        (self.max(0.0) * (1u64 << bits) as f64) as usize
+    }
+    #[inline]
     fn acc_add(acc: f64, v: Self) -> f64 {
         acc + v
     }

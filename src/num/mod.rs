@@ -116,6 +116,10 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
         g.div(dx.mul(dx).add(dy.mul(dy)))
     }
 
+    /// floor(self * 2^bits) for 0 <= self < 1 and bits <= 16: the index of self in a table of
+    /// 2^bits cells over [0, 1). With `bits == FRAC_BITS` every value has its own cell.
+    fn table_index(self, bits: u32) -> usize;
+
     fn acc_add(acc: Self::Acc, v: Self) -> Self::Acc;
     /// Saturates the accumulated sum once.
     fn acc_finish(acc: Self::Acc) -> Self;

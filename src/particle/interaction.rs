@@ -9,7 +9,7 @@
 
 use crate::grid::Grid;
 use crate::num::{sat, Real};
-use crate::particle::kernels::{bell, scaled_dist2};
+use crate::particle::kernels::scaled_dist2;
 use crate::scene::params::ParticleP;
 use crate::state::Particles;
 use rayon::prelude::*;
@@ -62,6 +62,52 @@ impl<N: Real> Neighbours<N> for AllPairs {
     }
 }
 
+/// The running sums of one particle.
+struct PairSums<N: Real> {
+    h: N::Acc,
+    fx: N::Acc,
+    fy: N::Acc,
+}
+
+impl<N: Real> PairSums<N> {
+    fn new() -> Self {
+        PairSums {
+            h: N::ACC_ZERO,
+            fx: N::ACC_ZERO,
+            fy: N::ACC_ZERO,
+        }
+    }
+
+    /// Adds the pair's terms: neighbour at offset (dx, dy) with temperature tj. Out of range
+    /// the kernels are 0 and so are the terms (and a coincident pair's force: f * 0), so the
+    /// pair is added without a range branch, as the tables allow.
+    #[inline(always)]
+    fn add(&mut self, k: &ParticleP<N>, want: Wanted, dx: N, dy: N, tj: N) {
+        let s = scaled_dist2(dx, dy, k.inv_d2);
+        if want.heat {
+            self.h = N::acc_add(self.h, k.tables.bell(s).mul(tj));
+        }
+        if want.force {
+            let s1 = if k.same_range {
+                s
+            } else {
+                scaled_dist2(dx, dy, k.inv_d1_2)
+            };
+            let f = k.tables.force(s1);
+            self.fx = N::acc_add(self.fx, f.mul(dx));
+            self.fy = N::acc_add(self.fy, f.mul(dy));
+        }
+    }
+
+    fn finish(self) -> (N, N, N) {
+        (
+            N::acc_finish(self.h),
+            N::acc_finish(self.fx),
+            N::acc_finish(self.fy),
+        )
+    }
+}
+
 /// The sums for particle i over the candidates that `near` lists.
 #[inline]
 fn sums_for<N: Real>(
@@ -72,35 +118,35 @@ fn sums_for<N: Real>(
     near: &impl Neighbours<N>,
 ) -> (N, N, N) {
     let (xi, yi) = (ps.x[i], ps.y[i]);
-    let mut h = N::ACC_ZERO;
-    let mut fx = N::ACC_ZERO;
-    let mut fy = N::ACC_ZERO;
+    let mut acc = PairSums::new();
     near.visit(xi, yi, |j| {
-        if j == i {
-            return;
+        if j != i {
+            acc.add(k, want, ps.x[j].sub(xi), ps.y[j].sub(yi), ps.temp[j]);
         }
-        let dx = ps.x[j].sub(xi);
-        let dy = ps.y[j].sub(yi);
-        if want.heat {
-            let s = scaled_dist2(dx, dy, k.inv_d2);
-            if s < N::ONE {
-                h = N::acc_add(h, bell(s).mul(ps.temp[j]));
-            }
-        }
-        if want.force {
-            let s = scaled_dist2(dx, dy, k.inv_d1_2);
-            if s < N::ONE && !(dx.is_zero() && dy.is_zero()) {
-                // f_0(d) / d with d = D1 sqrt(s); a pair too close to resolve gets no force.
-                let d = k.d1.mul(s.sqrt());
-                if !d.is_zero() {
-                    let f = bell(s).div(d);
-                    fx = N::acc_add(fx, f.mul(dx));
-                    fy = N::acc_add(fy, f.mul(dy));
-                }
+    });
+    acc.finish()
+}
+
+/// The same sums for the particle at cell-order position `i` of the sorted copies: the
+/// neighbours are the grid's three contiguous runs, walked as plain slices.
+#[inline]
+fn sorted_sums_for<N: Real>(
+    (xs, ys, ts): (&[N], &[N], &[N]),
+    grid: &Grid<N>,
+    k: &ParticleP<N>,
+    want: Wanted,
+    i: usize,
+) -> (N, N, N) {
+    let (xi, yi) = (xs[i], ys[i]);
+    let mut acc = PairSums::new();
+    grid.rows_near(xi, yi, |a, b| {
+        for j in a..b {
+            if j != i {
+                acc.add(k, want, xs[j].sub(xi), ys[j].sub(yi), ts[j]);
             }
         }
     });
-    (N::acc_finish(h), N::acc_finish(fx), N::acc_finish(fy))
+    acc.finish()
 }
 
 /// Fills `out` with every particle's sums, in parallel chunks; returns the saturations.
@@ -177,16 +223,7 @@ pub fn grid_sums<N: Real>(
         sorted.y.push(ps.y[i as usize]);
         sorted.temp.push(ps.temp[i as usize]);
     }
-    let view = Particles {
-        id: Vec::new(),
-        kind: Vec::new(),
-        x: std::mem::take(&mut sorted.x),
-        y: std::mem::take(&mut sorted.y),
-        vx: Vec::new(),
-        vy: Vec::new(),
-        temp: std::mem::take(&mut sorted.temp),
-        age: Vec::new(),
-    };
+    let cols = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
     let s = &mut sorted.out;
     s.heat.resize(n, N::ZERO);
     s.fx.resize(n, N::ZERO);
@@ -201,8 +238,7 @@ pub fn grid_sums<N: Real>(
             sat::measure(|| {
                 for o in 0..h.len() {
                     let kpos = c * CHUNK + o;
-                    let near = SortedNear(grid);
-                    let r = sums_for(&view, k, want, kpos, &near);
+                    let r = sorted_sums_for(cols, grid, k, want, kpos);
                     h[o] = r.0;
                     fx[o] = r.1;
                     fy[o] = r.2;
@@ -219,20 +255,7 @@ pub fn grid_sums<N: Real>(
         out.fx[i as usize] = s.fx[kpos];
         out.fy[i as usize] = s.fy[kpos];
     }
-    sorted.x = view.x;
-    sorted.y = view.y;
-    sorted.temp = view.temp;
     sats
-}
-
-/// The grid listing cell-order positions.
-struct SortedNear<'a, N: Real>(&'a Grid<N>);
-
-impl<N: Real> Neighbours<N> for SortedNear<'_, N> {
-    #[inline]
-    fn visit(&self, px: N, py: N, f: impl FnMut(usize)) {
-        self.0.for_each_near_sorted(px, py, f)
-    }
 }
 
 /// The same sums over all pairs, O(N²): the reference the grid must match.
@@ -255,7 +278,7 @@ pub fn heat_at<N: Real>(
     near.visit(px, py, |j| {
         let s = scaled_dist2(ps.x[j].sub(px), ps.y[j].sub(py), k.inv_d2);
         if s < N::ONE {
-            h = N::acc_add(h, bell(s).mul(ps.temp[j]));
+            h = N::acc_add(h, k.tables.bell(s).mul(ps.temp[j]));
         }
     });
     N::acc_finish(h)

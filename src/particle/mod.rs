@@ -4,5 +4,6 @@
 pub mod death;
 pub mod emission;
 pub mod interaction;
+pub mod kernel_table;
 pub mod kernels;
 pub mod motion;

@@ -7,6 +7,7 @@
 use super::*;
 use crate::fuel::FuelP;
 use crate::num::Real;
+use crate::particle::kernel_table::KernelTables;
 use crate::particle::kernels::inv_square;
 use crate::rng;
 
@@ -99,6 +100,10 @@ pub struct ParticleP<N: Real> {
     pub d1: N,
     pub d1_2: N,
     pub inv_d1_2: N,
+    /// D == D1: one s = d²/D² serves both kernels.
+    pub same_range: bool,
+    /// The kernels over s: exact tables where the format allows (see `kernel_table`).
+    pub tables: KernelTables<N>,
     pub flame_death_temp: Option<N>,
     pub lifetime_steps: Option<u64>,
     pub smoke_temp: Option<N>,
@@ -262,6 +267,8 @@ impl<N: Real> Params<N> {
             d1,
             d1_2: d1.mul(d1),
             inv_d1_2: inv_square(d1),
+            same_range: d == d1,
+            tables: KernelTables::exact(d1),
             flame_death_temp: match &pc.flame_death_temp {
                 Some(v) => Some(c(v)?),
                 None => None,
