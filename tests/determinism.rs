@@ -28,9 +28,17 @@ fn scenes() -> Vec<String> {
     names
 }
 
+/// The speed scene grows to 10^5 particles: its golden hash is taken early (about 3*10^4),
+/// which keeps the debug-build check in CI short.
+const SHORT: &[(&str, u64)] = &[("campfire_100k", 20)];
+
 fn golden_scene(name: &str, numeric: Numeric) -> Scene {
     let mut sc = experiment_scene(name);
-    sc.steps = sc.steps.min(GOLDEN_STEPS);
+    let steps = SHORT
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map_or(GOLDEN_STEPS, |s| s.1);
+    sc.steps = sc.steps.min(steps);
     sc.numeric = numeric;
     sc
 }
