@@ -294,6 +294,28 @@ const BAD: &[(&str, &str, usize, &str, &str)] = &[
     ),
     // dt below what the format represents meaningfully.
     ("dt = 0.02", "dt = 0.0001", 3, "dt", "smallest step"),
+    // Motion substeps: a range, and dt / substeps must stay representable.
+    (
+        "dt = 0.02",
+        "dt = 0.02\nsubsteps = 0",
+        4,
+        "substeps",
+        "must lie in",
+    ),
+    (
+        "dt = 0.02",
+        "dt = 0.02\nsubsteps = 65",
+        4,
+        "substeps",
+        "must lie in",
+    ),
+    (
+        "dt = 0.02",
+        "dt = 0.002\nsubsteps = 64",
+        3,
+        "dt",
+        "dt / substeps",
+    ),
 ];
 
 #[test]
@@ -321,5 +343,37 @@ fn missing_file_and_bad_flags() {
         assert_eq!(err.lines().count(), 1);
         assert!(err.contains(&flag[2..]), "{err}");
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Moving bodies and fuel cells are placed and heated once per scene step: a finer motion
+/// clock is refused for them, at the key.
+#[test]
+fn substeps_are_refused_with_fuel() {
+    let board = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/experiments/board.toml"
+    ))
+    .unwrap();
+    let at = board.lines().position(|l| l.starts_with("dt =")).unwrap();
+    let mut lines: Vec<&str> = board.lines().collect();
+    lines.insert(at + 1, "substeps = 2");
+    let d = tmp("substeps");
+    let scene = d.join("board.toml");
+    std::fs::write(&scene, lines.join("\n")).unwrap();
+    let o = kaen(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with(&format!("{}:{}:", scene.display(), at + 2))
+            && err.contains("key `substeps`"),
+        "{err}"
+    );
+    assert!(!d.join("out").exists());
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -277,6 +277,63 @@ fn cooling_is_sign_symmetric() {
     }
 }
 
+/// On a motion clock of k substeps the velocity relaxes towards u + F dt: mirrored inputs
+/// give exactly mirrored velocities (the relaxation is a decay of v - target), and the
+/// velocity reaches the target as the substeps go on.
+#[test]
+fn substep_relaxation_is_sign_symmetric() {
+    use kaen::particle::motion::{advance, Inputs};
+    use kaen::scene::params::MotionClock;
+    let src = format!(
+        "{}\n[particles]\nalpha = 0.9\nH = 3.0\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 2.0\nrate = 1\nT0 = 1.0\n",
+        header(1)
+    );
+    let e = engine::<I16F16>(&src);
+    let p = &e.params.p;
+    let clock = MotionClock::new(I16F16::ratio(1, 50), p.alpha, p.beta, 4);
+    let mut ps = kaen::state::Particles::<I16F16>::new();
+    let t = I16F16::ratio(3, 7);
+    ps.push(
+        0,
+        kaen::scene::Kind::Flame,
+        I16F16::from_int(2),
+        I16F16::from_int(2),
+        t,
+    );
+    ps.push(
+        1,
+        kaen::scene::Kind::Flame,
+        I16F16::from_int(2),
+        I16F16::from_int(2),
+        t.neg(),
+    );
+    let (u, w) = (I16F16::ratio(5, 3), I16F16::ratio(-2, 9));
+    let fx = [u, u.neg()];
+    let fy = [w, w.neg()];
+    let inp = Inputs {
+        field: Some((&fx[..], &fy[..])),
+        sums: None,
+        heat: false,
+        force: false,
+    };
+    for _ in 0..200 {
+        advance(&mut ps, p, &clock, &inp, true);
+        assert_eq!(ps.vx[0], ps.vx[1].neg());
+        assert_eq!(ps.vy[0], ps.vy[1].neg());
+        assert_eq!(ps.temp[0], ps.temp[1].neg());
+        assert_eq!(
+            ps.x[0].sub(I16F16::from_int(2)),
+            I16F16::from_int(2).sub(ps.x[1])
+        );
+    }
+    // Converged to u (the buoyancy H T dt is gone with the cooled T), within a few ulps.
+    assert!(
+        ps.vx[0].sub(u).abs() <= I16F16::ratio(4, 65536),
+        "{:?}",
+        ps.vx[0]
+    );
+}
+
 /// Eq. (11): the forces between two particles are equal and opposite, attraction for S > 0.
 fn two_particles<N: Real>() {
     let src = format!(

@@ -9,6 +9,8 @@ use std::cmp::Ordering;
 
 /// Counts above these are refused as absurd rather than attempted.
 pub const MAX_STEPS: i64 = 100_000_000;
+/// The most motion substeps a step may have.
+pub const MAX_SUBSTEPS: i64 = 64;
 pub const MAX_RATE_PER_STEP: i64 = 1_000_000;
 const MAX_BINS: i64 = 1000;
 
@@ -326,6 +328,10 @@ impl<'a> Cx<'a> {
         if dt.d.is_zero() {
             return Err(self.err_loc(dt.loc, "dt", "must be greater than zero"));
         }
+        let substeps = match &r.substeps {
+            Some(k) => self.int(k, "substeps", 1, MAX_SUBSTEPS)? as u32,
+            None => 1,
+        };
         let width = self.val(&r.domain.width, "domain.width", Check::Positive)?;
         let height = self.val(&r.domain.height, "domain.height", Check::Positive)?;
 
@@ -687,6 +693,17 @@ impl<'a> Cx<'a> {
             Some(rd) => Some(self.render(rd, &width, &height)?),
             None => None,
         };
+        if let (Some(k), true) = (&r.substeps, substeps > 1) {
+            // Moving bodies and fuel cells are placed and heated once per step; on a finer
+            // motion clock they would need positions between steps (not built).
+            if !fuels.is_empty() || obstacle_paths.iter().any(|p| !p.is_empty()) {
+                return Err(self.err_at(
+                    k.span().start,
+                    "substeps",
+                    "substeps > 1 is not supported with fuel regions or moving obstacles",
+                ));
+            }
+        }
         Ok(Scene {
             file: self.file.to_string(),
             name,
@@ -694,6 +711,7 @@ impl<'a> Cx<'a> {
             numeric,
             steps,
             dt,
+            substeps,
             width,
             height,
             wind,

@@ -12,7 +12,7 @@ pub mod params;
 mod raw;
 
 pub use error::{Loc, SceneError};
-pub use load::{load_file, load_str, MAX_STEPS};
+pub use load::{load_file, load_str, MAX_STEPS, MAX_SUBSTEPS};
 
 use crate::num::{Decimal, Numeric};
 
@@ -55,6 +55,8 @@ pub struct Scene {
     pub numeric: Numeric,
     pub steps: u64,
     pub dt: Val,
+    /// Motion substeps per step (SPEC open; 1 = the paper's scheme): see `step`.
+    pub substeps: u32,
     pub width: Val,
     pub height: Val,
     pub wind: Option<Wind>,

@@ -34,6 +34,52 @@ pub struct Params<N: Real> {
     pub output: OutputOpts,
     /// Approximation (off by default): cut the vortices' 1/r tail beyond this many radii.
     pub tail_cutoff: Option<i64>,
+    /// The clock of the motion passes (substeps of the scene's dt).
+    pub motion: MotionClock<N>,
+}
+
+/// The motion clock (SPEC is open here; the dt ladder of the accuracy study needs it).
+/// Events (vortex life and births, emission, smoke, deaths, ages) keep the scene's step; the
+/// motion group of passes (field, neighbour sums, particle and vortex motion, collisions)
+/// runs `substeps` times a step with h = dt/k, as explicit Euler of the ODEs the paper's
+/// per-step rules discretize, so that as k grows the runs converge to one limit:
+/// - eq. (8): T' = T - ((1-α)/k) T + (β/k) heat (α and β are per scene step);
+/// - eqs. (5)-(7): C = 1/dt is the drag of the scene's dt, a constant, so the velocity
+///   relaxes towards u + F dt at the rate 1/dt: v' = v + (u + F dt - v)/k (k = 1: v' =
+///   u + F dt, the paper's rule, bit for bit); positions move by v h;
+/// - a vortex centre (no velocity of its own) moves by (u + f_v dt) h.
+#[derive(Clone, Debug)]
+pub struct MotionClock<N: Real> {
+    pub substeps: u32,
+    /// The substep h.
+    pub dt: N,
+    /// The scene's dt: the drag time 1/C that turns a force into a velocity.
+    pub force_dt: N,
+    pub alpha: N,
+    pub beta: N,
+}
+
+impl<N: Real> MotionClock<N> {
+    pub fn new(dt: N, alpha: N, beta: N, k: u32) -> Self {
+        let k = k.max(1);
+        if k == 1 {
+            return MotionClock {
+                substeps: 1,
+                dt,
+                force_dt: dt,
+                alpha,
+                beta,
+            };
+        }
+        let k64 = k as i64;
+        MotionClock {
+            substeps: k,
+            dt: dt.mul_ratio(1, k64),
+            force_dt: dt,
+            alpha: N::ONE.sub(N::ONE.sub(alpha).mul_ratio(1, k64)),
+            beta: beta.mul_ratio(1, k64),
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -279,6 +325,22 @@ impl<N: Real> Params<N> {
                 None => None,
             },
         };
+        let (p_alpha, p_beta) = (p.alpha, p.beta);
+        let sub_dt = dt.mul_ratio(1, sc.substeps.max(1) as i64);
+        if sub_dt < min_dt::<N>() {
+            return Err(SceneError {
+                file: sc.file.clone(),
+                line: sc.dt.loc.line,
+                col: sc.dt.loc.col,
+                key: "dt".into(),
+                msg: format!(
+                    "dt / substeps = {} is below the smallest step {} represents meaningfully ({})",
+                    sub_dt.to_f64(),
+                    N::NAME,
+                    min_dt::<N>().to_f64()
+                ),
+            });
+        }
         let sources = sc
             .sources
             .iter()
@@ -405,7 +467,39 @@ impl<N: Real> Params<N> {
             radius_edges,
             output: sc.output.clone(),
             tail_cutoff: None,
+            motion: MotionClock::new(dt, p_alpha, p_beta, sc.substeps),
         })
+    }
+}
+
+impl<N: Real> Params<N> {
+    /// Runs the motion passes `k` times a step (see [`MotionClock`]); refused where the
+    /// scene has bodies placed once per step, or where dt/k is below the format's smallest
+    /// meaningful step.
+    pub fn set_substeps(&mut self, k: u32) -> Result<(), String> {
+        if k > 1 && (!self.fuels.is_empty() || self.obstacle_paths.iter().any(|p| !p.is_empty())) {
+            return Err(
+                "substeps > 1 is not supported with fuel regions or moving obstacles".into(),
+            );
+        }
+        let clock = MotionClock::new(self.dt, self.p.alpha, self.p.beta, k);
+        if clock.dt < min_dt::<N>() {
+            return Err(format!(
+                "dt / {k} is below the smallest step {} represents meaningfully",
+                N::NAME
+            ));
+        }
+        self.motion = clock;
+        Ok(())
+    }
+
+    /// Approximation (off by default): kernel tables of 2^bits cells in place of the exact
+    /// kernels (`None`: back to the exact default).
+    pub fn set_kernel_table_bits(&mut self, bits: Option<u32>) {
+        self.p.tables = match bits {
+            Some(b) => KernelTables::with_bits(self.p.d1, b),
+            None => KernelTables::exact(self.p.d1),
+        };
     }
 }
 

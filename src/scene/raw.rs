@@ -17,6 +17,7 @@ pub struct Scene {
     pub numeric: Option<S>,
     pub steps: I,
     pub dt: F,
+    pub substeps: Option<I>,
     pub domain: Domain,
     pub wind: Option<Wind>,
     pub vortices: Option<Vortices>,

@@ -30,6 +30,14 @@ pub struct StepReport {
     pub saturations: u64,
 }
 
+/// What one motion substep did.
+#[derive(Clone, Copy, Debug, Default)]
+struct MotionReport {
+    vortex_deaths: u32,
+    trapped: u32,
+    worker_sats: u64,
+}
+
 /// Buffers reused from step to step (no allocation in steady state).
 #[derive(Debug, Default)]
 struct Scratch<N: Real> {
@@ -174,6 +182,153 @@ impl<N: Real> Engine<N> {
         }
     }
 
+    /// One substep of the motion group: the field and neighbour sums at the current state,
+    /// then particle and vortex motion and collisions with the motion clock's dt. `last`:
+    /// the step's last substep (ages advance).
+    fn motion_substep(&mut self, last: bool) -> MotionReport {
+        let mut out = MotionReport::default();
+        let mut trapped = 0;
+        self.timed(Pass::FieldView, |e| {
+            e.scratch
+                .view
+                .build_with(&e.world.vortices, e.params.tail_cutoff)
+        });
+        self.timed(Pass::Grid, |e| {
+            let ps = &e.world.particles;
+            e.scratch.grid.build(&ps.x, &ps.y)
+        });
+        let wind = field::wind_at(&self.params.wind, self.world.step);
+        if let Some(s) = self.timed(Pass::ParticleField, |e| {
+            let ps = &e.world.particles;
+            let view = &e.scratch.view;
+            let n = ps.len();
+            e.scratch.field_x.resize(n, N::ZERO);
+            e.scratch.field_y.resize(n, N::ZERO);
+            e.scratch
+                .field_x
+                .par_chunks_mut(interaction::CHUNK)
+                .zip(e.scratch.field_y.par_chunks_mut(interaction::CHUNK))
+                .enumerate()
+                .map(|(c, (fx, fy))| {
+                    sat::measure(|| {
+                        for o in 0..fx.len() {
+                            let i = c * interaction::CHUNK + o;
+                            let (vx, vy) = view.velocity_at(ps.x[i], ps.y[i], None);
+                            fx[o] = vx.add(wind.0);
+                            fy[o] = vy.add(wind.1);
+                        }
+                    })
+                    .1
+                })
+                .sum::<u64>()
+        }) {
+            out.worker_sats += s;
+        }
+        let want = Wanted {
+            heat: self.plan.heat,
+            force: self.plan.force,
+        };
+        if let Some(s) = self.timed(Pass::Neighbours, |e| {
+            interaction::grid_sums(
+                &e.world.particles,
+                &e.scratch.grid,
+                &e.params.p,
+                want,
+                &mut e.scratch.sorted,
+                &mut e.scratch.sums,
+            )
+        }) {
+            out.worker_sats += s;
+        }
+        if let Some(s) = self.timed(Pass::VortexVelocity, |e| {
+            let buoy = e.plan.vortex_buoyancy.then_some(vmotion::Buoyancy {
+                particles: &e.world.particles,
+                near: &e.scratch.grid,
+            });
+            vmotion::velocities(
+                &e.scratch.view,
+                wind,
+                &e.params,
+                buoy,
+                &mut e.scratch.vort_vx,
+                &mut e.scratch.vort_vy,
+            )
+        }) {
+            out.worker_sats += s;
+        }
+        let collisions = self.plan.has(Pass::Collisions);
+        self.timed(Pass::ParticleMotion, |e| {
+            let ps = &mut e.world.particles;
+            if collisions {
+                e.scratch.prev_x.clone_from(&ps.x);
+                e.scratch.prev_y.clone_from(&ps.y);
+            }
+            let field = e
+                .plan
+                .has(Pass::ParticleField)
+                .then_some((&e.scratch.field_x[..], &e.scratch.field_y[..]));
+            let sums = e.plan.has(Pass::Neighbours).then_some(&e.scratch.sums);
+            let inputs = motion::Inputs {
+                field,
+                sums,
+                heat: want.heat,
+                force: want.force,
+            };
+            motion::advance(ps, &e.params.p, &e.params.motion, &inputs, last);
+        });
+        if let Some(d) = self.timed(Pass::VortexMotion, |e| {
+            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+            let fuels = &w.fuels;
+            let (so, sn, po, pn) = (&sc.shapes_old, &sc.shapes_new, &sc.poses_old, &sc.poses_new);
+            let solid = !p.obstacles.is_empty() || !p.fuels.is_empty();
+            let mut collide = |x: &mut N, y: &mut N, prev: (N, N)| {
+                !solid || resolve(p, fuels, so, sn, po, pn, x, y, None, prev, None)
+            };
+            vmotion::advance(
+                &mut w.vortices,
+                p,
+                &sc.vort_vx,
+                &sc.vort_vy,
+                &mut collide,
+                &mut sc.keep,
+            )
+        }) {
+            out.vortex_deaths += d;
+        }
+        self.timed(Pass::Collisions, |e| {
+            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+            let ps = &mut w.particles;
+            sc.keep.clear();
+            for h in sc.hits.iter_mut() {
+                h.iter_mut().for_each(|a| *a = N::ACC_ZERO);
+            }
+            for i in 0..ps.len() {
+                let prev = (sc.prev_x[i], sc.prev_y[i]);
+                let heat = (ps.kind[i] == Kind::Flame).then_some((&mut sc.hits, ps.temp[i]));
+                let ok = resolve(
+                    p,
+                    &w.fuels,
+                    &sc.shapes_old,
+                    &sc.shapes_new,
+                    &sc.poses_old,
+                    &sc.poses_new,
+                    &mut ps.x[i],
+                    &mut ps.y[i],
+                    Some((&mut ps.vx[i], &mut ps.vy[i])),
+                    prev,
+                    heat,
+                );
+                trapped += !ok as u32;
+                sc.keep.push(ok);
+            }
+            if trapped > 0 {
+                ps.retain(&sc.keep);
+            }
+        });
+        out.trapped = trapped;
+        out
+    }
+
     fn step_inner(&mut self) -> StepReport {
         let mut rep = StepReport::default();
         let mut worker_sats = 0u64;
@@ -215,145 +370,14 @@ impl<N: Real> Engine<N> {
         }) {
             rep.particle_births += n;
         }
-        self.timed(Pass::FieldView, |e| {
-            e.scratch
-                .view
-                .build_with(&e.world.vortices, e.params.tail_cutoff)
-        });
-        self.timed(Pass::Grid, |e| {
-            let ps = &e.world.particles;
-            e.scratch.grid.build(&ps.x, &ps.y)
-        });
-        let wind = field::wind_at(&self.params.wind, self.world.step);
-        if let Some(s) = self.timed(Pass::ParticleField, |e| {
-            let ps = &e.world.particles;
-            let view = &e.scratch.view;
-            let n = ps.len();
-            e.scratch.field_x.resize(n, N::ZERO);
-            e.scratch.field_y.resize(n, N::ZERO);
-            e.scratch
-                .field_x
-                .par_chunks_mut(interaction::CHUNK)
-                .zip(e.scratch.field_y.par_chunks_mut(interaction::CHUNK))
-                .enumerate()
-                .map(|(c, (fx, fy))| {
-                    sat::measure(|| {
-                        for o in 0..fx.len() {
-                            let i = c * interaction::CHUNK + o;
-                            let (vx, vy) = view.velocity_at(ps.x[i], ps.y[i], None);
-                            fx[o] = vx.add(wind.0);
-                            fy[o] = vy.add(wind.1);
-                        }
-                    })
-                    .1
-                })
-                .sum::<u64>()
-        }) {
-            worker_sats += s;
+        // The motion group, on the motion clock (one substep unless the scene asks for more).
+        let k = self.params.motion.substeps;
+        for sub in 0..k {
+            let m = self.motion_substep(sub + 1 == k);
+            rep.vortex_deaths += m.vortex_deaths;
+            rep.particle_deaths += m.trapped;
+            worker_sats += m.worker_sats;
         }
-        let want = Wanted {
-            heat: self.plan.heat,
-            force: self.plan.force,
-        };
-        if let Some(s) = self.timed(Pass::Neighbours, |e| {
-            interaction::grid_sums(
-                &e.world.particles,
-                &e.scratch.grid,
-                &e.params.p,
-                want,
-                &mut e.scratch.sorted,
-                &mut e.scratch.sums,
-            )
-        }) {
-            worker_sats += s;
-        }
-        if let Some(s) = self.timed(Pass::VortexVelocity, |e| {
-            let buoy = e.plan.vortex_buoyancy.then_some(vmotion::Buoyancy {
-                particles: &e.world.particles,
-                near: &e.scratch.grid,
-            });
-            vmotion::velocities(
-                &e.scratch.view,
-                wind,
-                &e.params,
-                buoy,
-                &mut e.scratch.vort_vx,
-                &mut e.scratch.vort_vy,
-            )
-        }) {
-            worker_sats += s;
-        }
-        let collisions = self.plan.has(Pass::Collisions);
-        self.timed(Pass::ParticleMotion, |e| {
-            let ps = &mut e.world.particles;
-            if collisions {
-                e.scratch.prev_x.clone_from(&ps.x);
-                e.scratch.prev_y.clone_from(&ps.y);
-            }
-            let field = e
-                .plan
-                .has(Pass::ParticleField)
-                .then_some((&e.scratch.field_x[..], &e.scratch.field_y[..]));
-            let sums = e.plan.has(Pass::Neighbours).then_some(&e.scratch.sums);
-            let inputs = motion::Inputs {
-                field,
-                sums,
-                heat: want.heat,
-                force: want.force,
-            };
-            motion::advance(ps, &e.params.p, e.params.dt, &inputs);
-        });
-        if let Some(d) = self.timed(Pass::VortexMotion, |e| {
-            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
-            let fuels = &w.fuels;
-            let (so, sn, po, pn) = (&sc.shapes_old, &sc.shapes_new, &sc.poses_old, &sc.poses_new);
-            let solid = !p.obstacles.is_empty() || !p.fuels.is_empty();
-            let mut collide = |x: &mut N, y: &mut N, prev: (N, N)| {
-                !solid || resolve(p, fuels, so, sn, po, pn, x, y, None, prev, None)
-            };
-            vmotion::advance(
-                &mut w.vortices,
-                p,
-                &sc.vort_vx,
-                &sc.vort_vy,
-                &mut collide,
-                &mut sc.keep,
-            )
-        }) {
-            rep.vortex_deaths += d;
-        }
-        let mut trapped = 0;
-        self.timed(Pass::Collisions, |e| {
-            let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
-            let ps = &mut w.particles;
-            sc.keep.clear();
-            for h in sc.hits.iter_mut() {
-                h.iter_mut().for_each(|a| *a = N::ACC_ZERO);
-            }
-            for i in 0..ps.len() {
-                let prev = (sc.prev_x[i], sc.prev_y[i]);
-                let heat = (ps.kind[i] == Kind::Flame).then_some((&mut sc.hits, ps.temp[i]));
-                let ok = resolve(
-                    p,
-                    &w.fuels,
-                    &sc.shapes_old,
-                    &sc.shapes_new,
-                    &sc.poses_old,
-                    &sc.poses_new,
-                    &mut ps.x[i],
-                    &mut ps.y[i],
-                    Some((&mut ps.vx[i], &mut ps.vy[i])),
-                    prev,
-                    heat,
-                );
-                trapped += !ok as u32;
-                sc.keep.push(ok);
-            }
-            if trapped > 0 {
-                ps.retain(&sc.keep);
-            }
-        });
-        rep.particle_deaths += trapped;
         self.timed(Pass::FuelHeat, |e| {
             let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
             for (r, f) in p.fuels.iter().enumerate() {
@@ -404,7 +428,7 @@ fn resolve<N: Real>(
     for _ in 0..3 {
         if !shapes_new.is_empty() {
             let vv = v.as_mut().map(|(a, b)| (&mut **a, &mut **b));
-            if !obstacle::collide(shapes_old, shapes_new, x, y, vv, prev, p.dt) {
+            if !obstacle::collide(shapes_old, shapes_new, x, y, vv, prev, p.motion.dt) {
                 return false;
             }
         }
@@ -420,7 +444,7 @@ fn resolve<N: Real>(
                 y,
                 vv,
                 prev,
-                p.dt,
+                p.motion.dt,
             ) {
                 Hit::Clear => {}
                 Hit::Cell(c) => {

@@ -2,7 +2,8 @@
 //! vortices and the wind (its own field does not act on itself: it is zero there anyway, and
 //! SPEC leaves it open), plus the particles' buoyancy f_v = (0, H T_c) with
 //! `T_c = β Σ_j g_r(|c - x_j|) T_j`, what a particle standing at the centre would receive
-//! through eq. (8). Explicit Euler on the state at t: `c(t+dt) = c(t) + (u + f_v dt) dt`.
+//! through eq. (8). Explicit Euler on the state at t: `c(t+dt) = c(t) + (u + f_v dt) dt`
+//! (dt: the motion clock's).
 //! A centre that leaves the domain dies; one that enters an obstacle bounces (SPEC 2.6).
 
 use crate::field::FieldView;
@@ -40,7 +41,7 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
                 if let Some(b) = &buoy {
                     let h = heat_at(b.particles, b.near, &p.p, view.x[i], view.y[i]);
                     let t_c = p.p.beta.mul(h);
-                    uy = uy.add(p.p.h.mul(t_c).mul(p.dt));
+                    uy = uy.add(p.p.h.mul(t_c).mul(p.motion.force_dt));
                 }
                 *ox = fx.add(wind.0);
                 *oy = uy;
@@ -65,8 +66,8 @@ pub fn advance<N: Real>(
     let mut dead = 0;
     for i in 0..v.len() {
         let prev = (v.x[i], v.y[i]);
-        v.x[i] = v.x[i].add(vx[i].mul(p.dt));
-        v.y[i] = v.y[i].add(vy[i].mul(p.dt));
+        v.x[i] = v.x[i].add(vx[i].mul(p.motion.dt));
+        v.y[i] = v.y[i].add(vy[i].mul(p.motion.dt));
         let mut alive = collide(&mut v.x[i], &mut v.y[i], prev);
         let (x, y) = (v.x[i], v.y[i]);
         if x < N::ZERO || y < N::ZERO || x > p.width || y > p.height {
