@@ -1,6 +1,7 @@
 //! The accuracy study: what accuracy costs in time. One scene runs over a ladder of settings
-//! (number formats; the tail cut-off approximation) and each run is compared with the
-//! reference run (f64, exact sums, no approximation) after the same steps.
+//! (number formats; motion substeps, i.e. dt; the tail cut-off and kernel-table
+//! approximations) and each run is compared with the reference run (f64 at the finest dt of
+//! the ladder, exact sums, no approximation) after the same steps.
 //!
 //! Error measures (docs/accuracy.md): RMS particle position error and RMS temperature error
 //! over the particles present in both runs (matched by id); RMS vortex state error (centre,
@@ -19,15 +20,35 @@ use std::time::Instant;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Setting {
     pub numeric: Numeric,
+    /// Motion substeps per scene step: the run's dt is the scene's dt / substeps.
+    pub substeps: u32,
     pub tail_cutoff: Option<i64>,
+    pub table_bits: Option<u32>,
 }
 
 impl Setting {
-    pub fn label(&self) -> String {
-        match self.tail_cutoff {
-            None => self.numeric.name().to_string(),
-            Some(c) => format!("{} cut {c}R", self.numeric.name()),
+    /// An exact run in a format on the motion clock of `substeps`.
+    pub fn exact(numeric: Numeric, substeps: u32) -> Setting {
+        Setting {
+            numeric,
+            substeps,
+            tail_cutoff: None,
+            table_bits: None,
         }
+    }
+
+    pub fn label(&self) -> String {
+        let mut l = self.numeric.name().to_string();
+        if self.substeps > 1 {
+            l += &format!(" dt/{}", self.substeps);
+        }
+        if let Some(c) = self.tail_cutoff {
+            l += &format!(" cut {c}R");
+        }
+        if let Some(b) = self.table_bits {
+            l += &format!(" table {b}b");
+        }
+        l
     }
 }
 
@@ -47,6 +68,14 @@ pub fn run_setting(scene: &Scene, s: &Setting, steps: u64) -> Result<Outcome, Sc
     with_numeric!(s.numeric, N => {
         let mut p = Params::<N>::from_scene(scene)?;
         p.tail_cutoff = s.tail_cutoff;
+        p.set_kernel_table_bits(s.table_bits);
+        p.set_substeps(s.substeps).map_err(|msg| SceneError {
+            file: scene.file.clone(),
+            line: scene.dt.loc.line,
+            col: scene.dt.loc.col,
+            key: "dt".into(),
+            msg,
+        })?;
         Ok(run_typed(p, steps))
     })
 }
@@ -161,27 +190,55 @@ pub fn compare(run: &Outcome, reference: &Outcome) -> Errors {
     }
 }
 
-/// The ladder of `experiments/accuracy.toml`: every format at the scene's dt, then the
-/// scene's own format with each tail cut-off.
-pub fn ladder(numerics: &[Numeric], own: Numeric, cutoffs: &[i64]) -> Vec<Setting> {
-    let mut v: Vec<Setting> = numerics
+/// What a ladder lists (see `experiments/accuracy.toml`).
+#[derive(Clone, Debug, Default)]
+pub struct Rungs {
+    pub numerics: Vec<Numeric>,
+    /// The dt ladder as substeps of the scene's dt; the largest is the reference's.
+    pub substeps: Vec<u32>,
+    pub tail_cutoffs: Vec<i64>,
+    pub table_bits: Vec<u32>,
+}
+
+impl Rungs {
+    /// The finest motion clock of the ladder (1: the scene's dt).
+    pub fn finest(&self) -> u32 {
+        self.substeps.iter().copied().max().unwrap_or(1)
+    }
+}
+
+/// The ladder's settings: every format at the finest dt (so their error is the format's
+/// alone); each coarser dt in f64 and in the scene's own format (the discretization error,
+/// and what the scene's users pay); then the scene's own format at the finest dt with each
+/// tail cut-off and each kernel table.
+pub fn ladder(r: &Rungs, own: Numeric) -> Vec<Setting> {
+    let fine = r.finest();
+    let mut v: Vec<Setting> = r
+        .numerics
         .iter()
-        .map(|&n| Setting {
-            numeric: n,
-            tail_cutoff: None,
-        })
+        .map(|&n| Setting::exact(n, fine))
         .collect();
-    v.extend(cutoffs.iter().map(|&c| Setting {
-        numeric: own,
+    let mut coarse: Vec<u32> = r.substeps.iter().copied().filter(|&k| k < fine).collect();
+    coarse.sort_unstable();
+    coarse.dedup();
+    for k in coarse {
+        v.push(Setting::exact(Numeric::F64, k));
+        if own != Numeric::F64 {
+            v.push(Setting::exact(own, k));
+        }
+    }
+    v.extend(r.tail_cutoffs.iter().map(|&c| Setting {
         tail_cutoff: Some(c),
+        ..Setting::exact(own, fine)
+    }));
+    v.extend(r.table_bits.iter().map(|&b| Setting {
+        table_bits: Some(b),
+        ..Setting::exact(own, fine)
     }));
     v
 }
 
-/// The reference: f64, exact sums, no approximation.
-pub fn reference() -> Setting {
-    Setting {
-        numeric: Numeric::F64,
-        tail_cutoff: None,
-    }
+/// The reference: f64 at the finest dt, exact sums, no approximation.
+pub fn reference(r: &Rungs) -> Setting {
+    Setting::exact(Numeric::F64, r.finest())
 }

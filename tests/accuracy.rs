@@ -1,25 +1,29 @@
-//! The accuracy study on a small scene: the reference is the f64 run; errors shrink as the
-//! format widens and as the tail cut-off grows; approximations are off by default and, off,
-//! change no bit.
+//! The accuracy study on a small scene: the reference is the f64 run at the finest dt; errors
+//! shrink as the format widens, as dt shrinks, as the tail cut-off grows and as the kernel
+//! table gets finer; approximations are off by default and, off, change no bit.
 
 mod common;
 use common::*;
-use kaen::accuracy::{compare, reference, run_setting, Setting};
+use kaen::accuracy::{compare, ladder, reference, run_setting, Rungs, Setting};
 use kaen::num::Numeric;
 
 fn setting(numeric: Numeric, tail_cutoff: Option<i64>) -> Setting {
     Setting {
-        numeric,
         tail_cutoff,
+        ..Setting::exact(numeric, 1)
     }
+}
+
+fn at_scene_dt() -> Rungs {
+    Rungs::default()
 }
 
 #[test]
 fn errors_shrink_as_the_format_widens_and_the_cutoff_grows() {
     let sc = experiment_scene("campfire");
     let steps = 50;
-    let r = run_setting(&sc, &reference(), steps).unwrap();
-    assert_eq!(reference(), setting(Numeric::F64, None));
+    let r = run_setting(&sc, &reference(&at_scene_dt()), steps).unwrap();
+    assert_eq!(reference(&at_scene_dt()), setting(Numeric::F64, None));
     let err = |s: Setting| compare(&run_setting(&sc, &s, steps).unwrap(), &r);
     let same = err(setting(Numeric::F64, None));
     assert_eq!(
@@ -48,6 +52,70 @@ fn errors_shrink_as_the_format_widens_and_the_cutoff_grows() {
     );
 }
 
+/// The dt ladder: f64 at dt, dt/2 and dt/4 against the reference at dt/8 (same events, a
+/// finer motion clock); the scheme is first order, so each halving must at least shrink the
+/// error, and dt/4 must be well below dt.
+#[test]
+fn errors_shrink_as_dt_shrinks() {
+    let sc = experiment_scene("campfire");
+    let steps = 40;
+    let rungs = Rungs {
+        numerics: vec![Numeric::F64],
+        substeps: vec![1, 2, 4, 8],
+        ..Rungs::default()
+    };
+    let r = run_setting(&sc, &reference(&rungs), steps).unwrap();
+    assert_eq!(reference(&rungs), Setting::exact(Numeric::F64, 8));
+    let e: Vec<_> = [1, 2, 4]
+        .iter()
+        .map(|&k| {
+            compare(
+                &run_setting(&sc, &Setting::exact(Numeric::F64, k), steps).unwrap(),
+                &r,
+            )
+        })
+        .collect();
+    assert!(e[0].matched > 500);
+    for m in [
+        |x: &kaen::accuracy::Errors| x.position_rms,
+        |x: &kaen::accuracy::Errors| x.temperature_rms,
+        |x: &kaen::accuracy::Errors| x.vortex_rms,
+    ] {
+        assert!(m(&e[0]) > m(&e[1]) && m(&e[1]) > m(&e[2]), "{e:?}");
+        assert!(m(&e[2]) < m(&e[0]) / 2.0, "{e:?}");
+    }
+    // The ladder lists each coarser dt in f64 and in the scene's format, every format at
+    // the finest dt.
+    let l = ladder(&rungs, Numeric::I16F16);
+    assert!(l.contains(&Setting::exact(Numeric::F64, 8)));
+    assert!(l.contains(&Setting::exact(Numeric::I16F16, 2)));
+    assert!(!l.contains(&Setting::exact(Numeric::F64, 16)));
+}
+
+/// A coarser kernel table is an approximation whose error shrinks as it gets finer, in a
+/// format precise enough for it to show (I32F32, whose default computes kernels per pair).
+#[test]
+fn errors_shrink_as_the_kernel_table_gets_finer() {
+    let sc = experiment_scene("campfire");
+    let steps = 30;
+    let r = run_setting(&sc, &reference(&at_scene_dt()), steps).unwrap();
+    let table = |b| Setting {
+        table_bits: Some(b),
+        ..Setting::exact(Numeric::I32F32, 1)
+    };
+    let coarse = compare(&run_setting(&sc, &table(6), steps).unwrap(), &r);
+    let fine = compare(&run_setting(&sc, &table(14), steps).unwrap(), &r);
+    let exact = compare(
+        &run_setting(&sc, &Setting::exact(Numeric::I32F32, 1), steps).unwrap(),
+        &r,
+    );
+    assert!(
+        coarse.position_rms > fine.position_rms && fine.position_rms > exact.position_rms,
+        "{coarse:?} {fine:?} {exact:?}"
+    );
+    assert!(coarse.temperature_rms > fine.temperature_rms);
+}
+
 #[test]
 fn approximations_are_off_by_default_and_off_change_no_bit() {
     let sc = experiment_scene("pot");
@@ -63,6 +131,26 @@ fn approximations_are_off_by_default_and_off_change_no_bit() {
         plain, cut.hash,
         "the cut-off, when on, does change the field"
     );
+    // The default kernel tables of I16F16 are exact; one of 2^16 cells is the same table.
+    assert!(p.p.tables.is_exact());
+    let full = Setting {
+        table_bits: Some(16),
+        ..Setting::exact(Numeric::I16F16, 1)
+    };
+    assert_eq!(plain, run_setting(&short, &full, 40).unwrap().hash);
+    let coarse = Setting {
+        table_bits: Some(8),
+        ..Setting::exact(Numeric::I16F16, 1)
+    };
+    assert_ne!(plain, run_setting(&short, &coarse, 40).unwrap().hash);
+    // One substep is the paper's scheme, bit for bit; more change the run.
+    assert_eq!(p.motion.substeps, 1);
+    assert_ne!(
+        plain,
+        run_setting(&short, &Setting::exact(Numeric::I16F16, 2), 40)
+            .unwrap()
+            .hash
+    );
 }
 
 #[test]
@@ -71,7 +159,7 @@ fn the_accuracy_command_writes_its_table_and_plot() {
     let ladder = d.join("ladder.toml");
     std::fs::create_dir_all(&d).unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/cigarette.toml");
-    std::fs::write(&ladder, format!("scene = \"{scene}\"\nsteps = 20\nnumerics = [\"I16F16\", \"I32F32\"]\ntail_cutoffs = [4]\n")).unwrap();
+    std::fs::write(&ladder, format!("scene = \"{scene}\"\nsteps = 20\nnumerics = [\"I16F16\", \"I32F32\"]\nsubsteps = [1, 2]\ntail_cutoffs = [4]\nkernel_table_bits = [8]\n")).unwrap();
     let out = d.join("out");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_kaen"))
         .args([
@@ -84,8 +172,10 @@ fn the_accuracy_command_writes_its_table_and_plot() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
-    assert!(csv.starts_with("setting,numeric,tail_cutoff,position_rms,temperature_rms,vortex_rms,stats_diff,matched,seconds_per_step,speedup,saturations\n"));
-    assert_eq!(csv.lines().count(), 4);
+    assert!(csv.starts_with("setting,numeric,substeps,dt,tail_cutoff,kernel_table_bits,position_rms,temperature_rms,vortex_rms,stats_diff,matched,seconds_per_step,speedup,saturations\n"));
+    // I16F16 and I32F32 at dt/2; f64 and I16F16 at dt; I16F16 dt/2 cut 4R; table 8b.
+    assert_eq!(csv.lines().count(), 7, "{csv}");
+    assert!(csv.contains("\nI16F16 dt/2 table 8b,I16F16,2,"));
     assert!(std::fs::read(out.join("accuracy.png"))
         .unwrap()
         .starts_with(b"\x89PNG"));

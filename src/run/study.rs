@@ -3,7 +3,7 @@
 
 use super::plots::draw_pareto;
 use super::RunError;
-use crate::accuracy::{compare, ladder, reference, run_setting};
+use crate::accuracy::{compare, ladder, reference, run_setting, Rungs};
 use crate::num::Numeric;
 use crate::scene::{self, SceneError};
 use serde::Deserialize;
@@ -17,7 +17,11 @@ struct Ladder {
     steps: u64,
     numerics: Vec<String>,
     #[serde(default)]
+    substeps: Vec<u32>,
+    #[serde(default)]
     tail_cutoffs: Vec<i64>,
+    #[serde(default)]
+    kernel_table_bits: Vec<u32>,
 }
 
 /// Reads and parses a study's ladder file; errors are one line at the file's place.
@@ -68,10 +72,13 @@ fn bad(file: &str, src: &str, offset: usize, key: &str, msg: String) -> RunError
     })
 }
 
-pub const HEADER: [&str; 11] = [
+pub const HEADER: [&str; 14] = [
     "setting",
     "numeric",
+    "substeps",
+    "dt",
     "tail_cutoff",
+    "kernel_table_bits",
     "position_rms",
     "temperature_rms",
     "vortex_rms",
@@ -116,20 +123,56 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
             format!("{c} must lie in [1, 1000] (multiples of R)"),
         ));
     }
+    if let Some(k) = l
+        .substeps
+        .iter()
+        .find(|k| !(1..=scene::MAX_SUBSTEPS as u32).contains(*k))
+    {
+        return Err(bad(
+            path,
+            &src,
+            at("substeps"),
+            "substeps",
+            format!("{k} must lie in [1, {}]", scene::MAX_SUBSTEPS),
+        ));
+    }
+    let max_bits = crate::particle::kernel_table::MAX_BITS;
+    if let Some(b) = l
+        .kernel_table_bits
+        .iter()
+        .find(|b| !(1..=max_bits).contains(*b))
+    {
+        return Err(bad(
+            path,
+            &src,
+            at("kernel_table_bits"),
+            "kernel_table_bits",
+            format!("{b} must lie in [1, {max_bits}]"),
+        ));
+    }
     let scene_path = Path::new(path)
         .parent()
         .unwrap_or(Path::new("."))
         .join(&l.scene);
     let sc = scene::load_file(&scene_path.to_string_lossy()).map_err(RunError::Scene)?;
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-accuracy", sc.name)));
-    let settings = ladder(&numerics, sc.numeric, &l.tail_cutoffs);
-    // Check every setting converts before anything runs or is written.
-    for s in settings.iter().chain([&reference()]) {
+    let rungs = Rungs {
+        numerics,
+        substeps: l.substeps.clone(),
+        tail_cutoffs: l.tail_cutoffs.clone(),
+        table_bits: l.kernel_table_bits.clone(),
+    };
+    let settings = ladder(&rungs, sc.numeric);
+    let refs = reference(&rungs);
+    // Check every setting converts (and its dt / substeps holds) before anything runs.
+    for s in settings.iter().chain([&refs]) {
         crate::with_numeric!(s.numeric, N => {
-            crate::scene::params::Params::<N>::from_scene(&sc).map_err(RunError::Scene)?;
+            let mut p = crate::scene::params::Params::<N>::from_scene(&sc).map_err(RunError::Scene)?;
+            p.set_substeps(s.substeps)
+                .map_err(|m| bad(path, &src, at("substeps"), "substeps", format!("{}: {m}", s.label())))?;
         });
     }
-    let r = run_setting(&sc, &reference(), l.steps).map_err(RunError::Scene)?;
+    let r = run_setting(&sc, &refs, l.steps).map_err(RunError::Scene)?;
     let mut rows = Vec::new();
     let mut points = Vec::new();
     for s in &settings {
@@ -139,9 +182,14 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
         rows.push(vec![
             s.label(),
             s.numeric.name().to_string(),
+            s.substeps.to_string(),
+            (sc.dt.d.to_f64() / s.substeps as f64).to_string(),
             s.tail_cutoff
                 .map(|c| c.to_string())
                 .unwrap_or_else(|| "none".into()),
+            s.table_bits
+                .map(|b| b.to_string())
+                .unwrap_or_else(|| "exact".into()),
             format!("{:.6e}", e.position_rms),
             format!("{:.6e}", e.temperature_rms),
             format!("{:.6e}", e.vortex_rms),
@@ -170,8 +218,8 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
     draw_pareto(
         &partial.join("accuracy.png"),
         &format!(
-            "{}: position error against time per step ({} steps; reference f64)",
-            sc.name, l.steps
+            "{}: position error against time per step ({} steps; reference f64 dt/{})",
+            sc.name, l.steps, refs.substeps
         ),
         &points,
     )
