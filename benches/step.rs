@@ -1,18 +1,28 @@
-//! One step of the campfire scene at about 10^4 and 10^5 live particles, in each format.
+//! The whole step and each of its passes, per format.
 //!
-//! The scene's source rate is scaled and the engine warmed up until the live count reaches
-//! the target, so the step measured is the real mix of passes at that density.
-//! `cargo bench --bench step`; figures in benches/README.md.
+//! - `step_1e4/<format>`: one `Engine::step` of `experiments/campfire.toml` with its source
+//!   scaled and the engine warmed up to about 10^4 live particles (the real mix of passes);
+//! - `step_100k/<format>`: one step of `experiments/campfire_100k.toml` (the speed target:
+//!   about 10^5 particles and 200 vortices) after 200 steps of warm-up;
+//! - `pass_1e4_<format>/<pass>`: the time of each pass the scene runs, measured inside real
+//!   steps (criterion's `iter_custom` with the engine's own per-pass clock), so each pass is
+//!   timed on the state it really sees.
+//!
+//! `cargo bench --bench step`; figures and how to keep a baseline in benches/README.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use kaen::num::{Real, I16F16, I32F32};
 use kaen::scene::{self, params::Params};
-use kaen::step::Engine;
+use kaen::step::{Engine, Pass};
 use std::time::Duration;
 
-fn warmed<N: Real>(target: usize) -> Engine<N> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
-    let mut sc = scene::load_file(path).unwrap();
+fn scene_file(name: &str) -> String {
+    format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Campfire warmed up to about `target` live particles.
+fn warmed_campfire<N: Real>(target: usize) -> Engine<N> {
+    let mut sc = scene::load_file(&scene_file("campfire")).unwrap();
     // About 50 live particles per unit of rate at this scene's lifetimes.
     sc.sources[0].rate = (target / 50).max(1) as u32;
     let mut e = Engine::new(Params::<N>::from_scene(&sc).unwrap());
@@ -24,26 +34,60 @@ fn warmed<N: Real>(target: usize) -> Engine<N> {
     e
 }
 
-fn bench_format<N: Real>(c: &mut Criterion, target: usize, label: &str) {
-    let mut e = warmed::<N>(target);
-    let mut g = c.benchmark_group(format!("campfire_step_{label}"));
+/// A scene after `steps` steps.
+fn warmed<N: Real>(name: &str, steps: u64) -> Engine<N> {
+    let sc = scene::load_file(&scene_file(name)).unwrap();
+    let mut e = Engine::new(Params::<N>::from_scene(&sc).unwrap());
+    for _ in 0..steps {
+        e.step();
+    }
+    e
+}
+
+fn bench_step<N: Real>(c: &mut Criterion, group: &str, mut e: Engine<N>, secs: u64) {
+    let mut g = c.benchmark_group(group);
     g.sample_size(10)
-        .measurement_time(Duration::from_secs(if target > 50_000 { 20 } else { 5 }));
+        .measurement_time(Duration::from_secs(secs));
     g.bench_function(N::NAME, |b| b.iter(|| e.step()));
     g.finish();
 }
 
+fn bench_passes<N: Real>(c: &mut Criterion, mut e: Engine<N>) {
+    let mut g = c.benchmark_group(format!("pass_1e4_{}", N::NAME));
+    g.sample_size(10).measurement_time(Duration::from_secs(3));
+    for pass in Pass::ALL {
+        if !e.plan.has(pass) {
+            continue; // a pass the scene does not need is not run (and costs nothing)
+        }
+        g.bench_function(pass.name(), |b| {
+            b.iter_custom(|iters| {
+                let before = e.pass_time[pass.index()];
+                for _ in 0..iters {
+                    e.step();
+                }
+                e.pass_time[pass.index()] - before
+            })
+        });
+    }
+    g.finish();
+}
+
 fn step_10k(c: &mut Criterion) {
-    bench_format::<I16F16>(c, 10_000, "1e4");
-    bench_format::<I32F32>(c, 10_000, "1e4");
-    bench_format::<f64>(c, 10_000, "1e4");
+    bench_step(c, "step_1e4", warmed_campfire::<I16F16>(10_000), 5);
+    bench_step(c, "step_1e4", warmed_campfire::<I32F32>(10_000), 5);
+    bench_step(c, "step_1e4", warmed_campfire::<f64>(10_000), 5);
+}
+
+fn passes_10k(c: &mut Criterion) {
+    bench_passes(c, warmed_campfire::<I16F16>(10_000));
+    bench_passes(c, warmed_campfire::<f64>(10_000));
 }
 
 fn step_100k(c: &mut Criterion) {
-    bench_format::<I16F16>(c, 100_000, "1e5");
-    bench_format::<I32F32>(c, 100_000, "1e5");
-    bench_format::<f64>(c, 100_000, "1e5");
+    // I32F32 is left out here: its warm-up alone takes minutes (see benches/README.md).
+    bench_step(c, "step_100k", warmed::<I16F16>("campfire_100k", 200), 15);
+    bench_step(c, "step_100k", warmed::<f64>("campfire_100k", 200), 15);
 }
 
-criterion_group!(benches, step_10k, step_100k);
+criterion_group!(benches, step_10k, passes_10k, step_100k);
 criterion_main!(benches);
