@@ -88,6 +88,46 @@ impl<N: Real> Grid<N> {
         }
     }
 
+    /// The cell of the point at cell-order position `p`.
+    #[inline]
+    pub fn cell_at(&self, p: usize) -> usize {
+        self.cell_of[self.order[p] as usize] as usize
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    /// The half of the 3x3 block around cell `c` that comes after it: the end of the run made
+    /// of c and its right neighbour (so, from a position in c, the rest of c and the right
+    /// cell), and the run of the (up to) three cells of the row above. Adjacency is symmetric
+    /// and every pair of adjacent cells has exactly one as the other's right or upper
+    /// neighbour, so walking these halves visits each pair of points of the 3x3 blocks once.
+    #[inline]
+    pub fn half_block(&self, c: usize) -> (usize, (usize, usize)) {
+        let c = c as i64;
+        let (cx, cy) = (c % self.nx, c / self.nx);
+        let right = if cx + 1 < self.nx { c + 1 } else { c };
+        let own_end = self.start[right as usize + 1] as usize;
+        let above = if cy + 1 < self.ny {
+            let row = (cy + 1) * self.nx;
+            let c0 = (row + (cx - 1).max(0)) as usize;
+            let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
+            (self.start[c0] as usize, self.start[c1 + 1] as usize)
+        } else {
+            (0, 0)
+        };
+        (own_end, above)
+    }
+
+    /// A bound on the positions the half blocks of cells up to `c` reach (see `half_block`).
+    #[inline]
+    pub fn half_reach(&self, c: usize) -> usize {
+        let end = (c + self.nx as usize + 2).min(self.cells());
+        self.start[end] as usize
+    }
+
     /// The points in cell order: `order()[k]` is the index of the k-th point.
     pub fn order(&self) -> &[u32] {
         &self.order

@@ -273,6 +273,11 @@ macro_rules! impl_fixed {
             }
 
             #[inline]
+            fn acc_merge(a: $W, b: $W) -> $W {
+                a.wrapping_add(b)
+            }
+
+            #[inline]
             fn acc_finish(acc: $W) -> Self {
                 sat_from_wide(acc)
             }

@@ -114,6 +114,10 @@ impl Real for f64 {
         acc + v
     }
     #[inline]
+    fn acc_merge(a: f64, b: f64) -> f64 {
+        a + b
+    }
+    #[inline]
     fn acc_finish(acc: f64) -> Self {
         clamp(acc)
     }

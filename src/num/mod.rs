@@ -121,6 +121,8 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn table_index(self, bits: u32) -> usize;
 
     fn acc_add(acc: Self::Acc, v: Self) -> Self::Acc;
+    /// The sum of two partial sums (exact and associative for the fixed formats).
+    fn acc_merge(a: Self::Acc, b: Self::Acc) -> Self::Acc;
     /// Saturates the accumulated sum once.
     fn acc_finish(acc: Self::Acc) -> Self;
 

@@ -62,6 +62,27 @@ impl<N: Real> Neighbours<N> for AllPairs {
     }
 }
 
+/// The kernels of a pair at offset (dx, dy): g(d²/D²) of eq. (9) and f_0(d)/d of eq. (11).
+/// Out of range both are 0 and so are the terms (and a coincident pair's force: f * 0), so a
+/// pair is added without a range branch, as the tables allow. Both depend on dx² + dy² only,
+/// so the pair's two directions share them.
+#[inline(always)]
+fn kernels<N: Real>(k: &ParticleP<N>, want: Wanted, dx: N, dy: N) -> (N, N) {
+    let s = scaled_dist2(dx, dy, k.inv_d2);
+    let g = if want.heat { k.tables.bell(s) } else { N::ZERO };
+    let f = if want.force {
+        let s1 = if k.same_range {
+            s
+        } else {
+            scaled_dist2(dx, dy, k.inv_d1_2)
+        };
+        k.tables.force(s1)
+    } else {
+        N::ZERO
+    };
+    (g, f)
+}
+
 /// The running sums of one particle.
 struct PairSums<N: Real> {
     h: N::Acc,
@@ -78,22 +99,21 @@ impl<N: Real> PairSums<N> {
         }
     }
 
-    /// Adds the pair's terms: neighbour at offset (dx, dy) with temperature tj. Out of range
-    /// the kernels are 0 and so are the terms (and a coincident pair's force: f * 0), so the
-    /// pair is added without a range branch, as the tables allow.
+    /// Adds the pair's terms: neighbour at offset (dx, dy) with temperature tj.
     #[inline(always)]
     fn add(&mut self, k: &ParticleP<N>, want: Wanted, dx: N, dy: N, tj: N) {
-        let s = scaled_dist2(dx, dy, k.inv_d2);
+        let (g, f) = kernels(k, want, dx, dy);
+        self.terms(want, g, f, dx, dy, tj);
+    }
+
+    /// Adds the terms of a pair whose kernels are known: g T_j to the heat, f (dx, dy) to
+    /// the force.
+    #[inline(always)]
+    fn terms(&mut self, want: Wanted, g: N, f: N, dx: N, dy: N, tj: N) {
         if want.heat {
-            self.h = N::acc_add(self.h, k.tables.bell(s).mul(tj));
+            self.h = N::acc_add(self.h, g.mul(tj));
         }
         if want.force {
-            let s1 = if k.same_range {
-                s
-            } else {
-                scaled_dist2(dx, dy, k.inv_d1_2)
-            };
-            let f = k.tables.force(s1);
             self.fx = N::acc_add(self.fx, f.mul(dx));
             self.fy = N::acc_add(self.fy, f.mul(dy));
         }
@@ -122,28 +142,6 @@ fn sums_for<N: Real>(
     near.visit(xi, yi, |j| {
         if j != i {
             acc.add(k, want, ps.x[j].sub(xi), ps.y[j].sub(yi), ps.temp[j]);
-        }
-    });
-    acc.finish()
-}
-
-/// The same sums for the particle at cell-order position `i` of the sorted copies: the
-/// neighbours are the grid's three contiguous runs, walked as plain slices.
-#[inline]
-fn sorted_sums_for<N: Real>(
-    (xs, ys, ts): (&[N], &[N], &[N]),
-    grid: &Grid<N>,
-    k: &ParticleP<N>,
-    want: Wanted,
-    i: usize,
-) -> (N, N, N) {
-    let (xi, yi) = (xs[i], ys[i]);
-    let mut acc = PairSums::new();
-    grid.rows_near(xi, yi, |a, b| {
-        for j in a..b {
-            if j != i {
-                acc.add(k, want, xs[j].sub(xi), ys[j].sub(yi), ts[j]);
-            }
         }
     });
     acc.finish()
@@ -182,14 +180,21 @@ pub fn neighbour_sums<N: Real>(
 }
 
 /// Positions and temperatures copied into the grid's cell order, so that a particle's
-/// neighbours sit next to each other in memory (the sums are exact, so the order of the
-/// terms cannot change a bit).
-#[derive(Clone, Debug, Default)]
+/// neighbours sit next to each other in memory, and the per-chunk sums (the sums are exact,
+/// so neither the order of the terms nor the chunks can change a bit).
+#[derive(Clone, Debug)]
 pub struct Sorted<N: Real> {
     pub x: Vec<N>,
     pub y: Vec<N>,
     pub temp: Vec<N>,
-    pub out: Sums<N>,
+    windows: Vec<Window<N>>,
+    total: Vec<[N::Acc; 3]>,
+}
+
+impl<N: Real> Default for Sorted<N> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl<N: Real> Sorted<N> {
@@ -198,13 +203,54 @@ impl<N: Real> Sorted<N> {
             x: Vec::new(),
             y: Vec::new(),
             temp: Vec::new(),
-            out: Sums::new(),
+            windows: Vec::new(),
+            total: Vec::new(),
         }
     }
 }
 
-/// The sums of every particle over the grid, computed in cell order and written back in
-/// particle order; equal bit for bit to [`neighbour_sums`] over the grid.
+/// What one chunk of positions adds: sums for cell-order positions `from..from + acc.len()`
+/// (its own particles and the later neighbours its half blocks reach).
+#[derive(Clone, Debug)]
+struct Window<N: Real> {
+    from: usize,
+    acc: Vec<[N::Acc; 3]>,
+}
+
+/// The terms of the pair (i, j) for both: into i's running sums and j's window entry.
+#[inline(always)]
+fn both_ways<N: Real>(
+    k: &ParticleP<N>,
+    want: Wanted,
+    (xi, yi, ti): (N, N, N),
+    (xj, yj, tj): (N, N, N),
+    me: &mut PairSums<N>,
+    o: &mut [N::Acc; 3],
+) {
+    let (dx, dy) = (xj.sub(xi), yj.sub(yi));
+    let (rx, ry) = (xi.sub(xj), yi.sub(yj));
+    let mut other = PairSums::<N>::new();
+    if rx == dx.neg() && ry == dy.neg() {
+        let (g, f) = kernels(k, want, dx, dy);
+        me.terms(want, g, f, dx, dy, tj);
+        other.terms(want, g, f, rx, ry, ti);
+    } else {
+        me.add(k, want, dx, dy, tj);
+        other.add(k, want, rx, ry, ti);
+    }
+    o[0] = N::acc_merge(o[0], other.h);
+    o[1] = N::acc_merge(o[1], other.fx);
+    o[2] = N::acc_merge(o[2], other.fy);
+}
+
+/// The sums of every particle over the grid, equal bit for bit to [`neighbour_sums`] over the
+/// grid. Each pair is visited once, from its earlier cell's half block (`Grid::half_block`),
+/// and adds its terms to both particles: the kernels depend on d² only, and the offsets are
+/// exact negatives of each other (checked; a saturated offset, which would break that, takes
+/// the two directions separately), so the terms are those of the two directed pairs. Chunks
+/// of positions run in parallel into their own windows, which are then added in chunk order;
+/// with exact (integer) sums the result is the same at any thread count. The positions are
+/// the grid's cell order; results are written back in particle order.
 pub fn grid_sums<N: Real>(
     ps: &Particles<N>,
     grid: &Grid<N>,
@@ -223,37 +269,65 @@ pub fn grid_sums<N: Real>(
         sorted.y.push(ps.y[i as usize]);
         sorted.temp.push(ps.temp[i as usize]);
     }
-    let cols = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
-    let s = &mut sorted.out;
-    s.heat.resize(n, N::ZERO);
-    s.fx.resize(n, N::ZERO);
-    s.fy.resize(n, N::ZERO);
-    let sats: u64 = s
-        .heat
-        .par_chunks_mut(CHUNK)
-        .zip(s.fx.par_chunks_mut(CHUNK))
-        .zip(s.fy.par_chunks_mut(CHUNK))
+    let (xs, ys, ts) = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
+    let chunks = n.div_ceil(CHUNK);
+    if sorted.windows.len() < chunks {
+        sorted.windows.resize_with(chunks, || Window {
+            from: 0,
+            acc: Vec::new(),
+        });
+    }
+    let zero = [N::ACC_ZERO; 3];
+    let sats: u64 = sorted.windows[..chunks]
+        .par_iter_mut()
         .enumerate()
-        .map(|(c, ((h, fx), fy))| {
+        .map(|(c, w)| {
             sat::measure(|| {
-                for o in 0..h.len() {
-                    let kpos = c * CHUNK + o;
-                    let r = sorted_sums_for(cols, grid, k, want, kpos);
-                    h[o] = r.0;
-                    fx[o] = r.1;
-                    fy[o] = r.2;
+                let a = c * CHUNK;
+                let b = (a + CHUNK).min(n);
+                let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
+                w.from = a;
+                w.acc.clear();
+                w.acc.resize(hi - a, zero);
+                for i in a..b {
+                    let (xi, yi, ti) = (xs[i], ys[i], ts[i]);
+                    let mut me = PairSums::<N>::new();
+                    let (own_end, above) = grid.half_block(grid.cell_at(i));
+                    for (lo, hi) in [(i + 1, own_end), above] {
+                        for j in lo..hi {
+                            let o = &mut w.acc[j - a];
+                            both_ways(k, want, (xi, yi, ti), (xs[j], ys[j], ts[j]), &mut me, o);
+                        }
+                    }
+                    let o = &mut w.acc[i - a];
+                    o[0] = N::acc_merge(o[0], me.h);
+                    o[1] = N::acc_merge(o[1], me.fx);
+                    o[2] = N::acc_merge(o[2], me.fy);
                 }
             })
             .1
         })
         .sum();
+    sorted.total.clear();
+    sorted.total.resize(n, zero);
+    for w in &sorted.windows[..chunks] {
+        for (t, o) in sorted.total[w.from..w.from + w.acc.len()]
+            .iter_mut()
+            .zip(&w.acc)
+        {
+            for q in 0..3 {
+                t[q] = N::acc_merge(t[q], o[q]);
+            }
+        }
+    }
     out.heat.resize(n, N::ZERO);
     out.fx.resize(n, N::ZERO);
     out.fy.resize(n, N::ZERO);
-    for (kpos, &i) in order.iter().enumerate() {
-        out.heat[i as usize] = s.heat[kpos];
-        out.fx[i as usize] = s.fx[kpos];
-        out.fy[i as usize] = s.fy[kpos];
+    for (p, &i) in order.iter().enumerate() {
+        let t = &sorted.total[p];
+        out.heat[i as usize] = N::acc_finish(t[0]);
+        out.fx[i as usize] = N::acc_finish(t[1]);
+        out.fy[i as usize] = N::acc_finish(t[2]);
     }
     sats
 }

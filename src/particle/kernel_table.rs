@@ -104,14 +104,14 @@ impl<N: Real> KernelTables<N> {
     }
 
     /// The cell of s >= 0: the zero cell for every s >= 1.
-    #[inline]
+    #[inline(always)]
     fn cell(&self, s: N) -> usize {
         // floor(s 2^bits) >= 2^bits exactly when s >= 1: no branch.
         s.table_index(self.bits).min(self.bell.len() - 1)
     }
 
     /// g(s) for s >= 0 (0 for s >= 1).
-    #[inline]
+    #[inline(always)]
     pub fn bell(&self, s: N) -> N {
         if self.bell.is_empty() {
             bell(s)
@@ -121,7 +121,7 @@ impl<N: Real> KernelTables<N> {
     }
 
     /// f_0(d)/d for s = d²/D1² >= 0 (0 for s >= 1, and for a pair too close to resolve).
-    #[inline]
+    #[inline(always)]
     pub fn force(&self, s: N) -> N {
         if self.force.is_empty() {
             if s >= N::ONE {
