@@ -24,6 +24,8 @@ pub struct Setting {
     pub substeps: u32,
     pub tail_cutoff: Option<i64>,
     pub table_bits: Option<u32>,
+    /// Grid-sampled field with this many nodes per unit length.
+    pub field_grid: Option<i64>,
 }
 
 impl Setting {
@@ -34,6 +36,7 @@ impl Setting {
             substeps,
             tail_cutoff: None,
             table_bits: None,
+            field_grid: None,
         }
     }
 
@@ -47,6 +50,9 @@ impl Setting {
         }
         if let Some(b) = self.table_bits {
             l += &format!(" table {b}b");
+        }
+        if let Some(n) = self.field_grid {
+            l += &format!(" grid 1/{n}");
         }
         l
     }
@@ -69,6 +75,7 @@ pub fn run_setting(scene: &Scene, s: &Setting, steps: u64) -> Result<Outcome, Sc
         let mut p = Params::<N>::from_scene(scene)?;
         p.tail_cutoff = s.tail_cutoff;
         p.set_kernel_table_bits(s.table_bits);
+        p.field_grid = s.field_grid;
         p.set_substeps(s.substeps).map_err(|msg| SceneError {
             file: scene.file.clone(),
             line: scene.dt.loc.line,
@@ -198,6 +205,8 @@ pub struct Rungs {
     pub substeps: Vec<u32>,
     pub tail_cutoffs: Vec<i64>,
     pub table_bits: Vec<u32>,
+    /// Grid-sampled fields, in nodes per unit length.
+    pub field_grids: Vec<i64>,
 }
 
 impl Rungs {
@@ -210,7 +219,7 @@ impl Rungs {
 /// The ladder's settings: every format at the finest dt (so their error is the format's
 /// alone); each coarser dt in f64 and in the scene's own format (the discretization error,
 /// and what the scene's users pay); then the scene's own format at the finest dt with each
-/// tail cut-off and each kernel table.
+/// tail cut-off, each kernel table and each sampled field.
 pub fn ladder(r: &Rungs, own: Numeric) -> Vec<Setting> {
     let fine = r.finest();
     let mut v: Vec<Setting> = r
@@ -233,6 +242,10 @@ pub fn ladder(r: &Rungs, own: Numeric) -> Vec<Setting> {
     }));
     v.extend(r.table_bits.iter().map(|&b| Setting {
         table_bits: Some(b),
+        ..Setting::exact(own, fine)
+    }));
+    v.extend(r.field_grids.iter().map(|&n| Setting {
+        field_grid: Some(n),
         ..Setting::exact(own, fine)
     }));
     v

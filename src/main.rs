@@ -244,10 +244,10 @@ fn main() -> ExitCode {
                     println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
                     println!("|---|---|---|---|---|---|---|");
                     for r in rows {
-                        let ms = r[11].parse::<f64>().unwrap_or(0.0) * 1e3;
+                        let ms = r[12].parse::<f64>().unwrap_or(0.0) * 1e3;
                         println!(
                             "| {} | {} | {} | {} | {} | {ms:.2} | {} |",
-                            r[0], r[6], r[7], r[8], r[9], r[12]
+                            r[0], r[7], r[8], r[9], r[10], r[13]
                         );
                     }
                     ExitCode::SUCCESS

@@ -116,11 +116,32 @@ fn errors_shrink_as_the_kernel_table_gets_finer() {
     assert!(coarse.temperature_rms > fine.temperature_rms);
 }
 
+/// The grid-sampled field is an approximation whose error shrinks as the grid gets finer
+/// (f64, so that only the interpolation differs from the reference).
+#[test]
+fn errors_shrink_as_the_field_grid_gets_finer() {
+    let sc = experiment_scene("campfire");
+    let steps = 30;
+    let r = run_setting(&sc, &reference(&at_scene_dt()), steps).unwrap();
+    let grid = |n| Setting {
+        field_grid: Some(n),
+        ..Setting::exact(Numeric::F64, 1)
+    };
+    let coarse = compare(&run_setting(&sc, &grid(5), steps).unwrap(), &r);
+    let fine = compare(&run_setting(&sc, &grid(40), steps).unwrap(), &r);
+    assert!(
+        coarse.position_rms > 2.0 * fine.position_rms && fine.position_rms > 0.0,
+        "{coarse:?} {fine:?}"
+    );
+    assert!(coarse.vortex_rms >= fine.vortex_rms);
+}
+
 #[test]
 fn approximations_are_off_by_default_and_off_change_no_bit() {
     let sc = experiment_scene("pot");
     let p = kaen::scene::params::Params::<kaen::num::I16F16>::from_scene(&sc).unwrap();
     assert_eq!(p.tail_cutoff, None);
+    assert_eq!(p.field_grid, None);
     let mut short = sc.clone();
     short.steps = 40;
     let plain = kaen::run::hash_only(&short).unwrap();
@@ -143,6 +164,11 @@ fn approximations_are_off_by_default_and_off_change_no_bit() {
         ..Setting::exact(Numeric::I16F16, 1)
     };
     assert_ne!(plain, run_setting(&short, &coarse, 40).unwrap().hash);
+    let sampled = Setting {
+        field_grid: Some(20),
+        ..Setting::exact(Numeric::I16F16, 1)
+    };
+    assert_ne!(plain, run_setting(&short, &sampled, 40).unwrap().hash);
     // One substep is the paper's scheme, bit for bit; more change the run.
     assert_eq!(p.motion.substeps, 1);
     assert_ne!(
@@ -159,7 +185,7 @@ fn the_accuracy_command_writes_its_table_and_plot() {
     let ladder = d.join("ladder.toml");
     std::fs::create_dir_all(&d).unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/cigarette.toml");
-    std::fs::write(&ladder, format!("scene = \"{scene}\"\nsteps = 20\nnumerics = [\"I16F16\", \"I32F32\"]\nsubsteps = [1, 2]\ntail_cutoffs = [4]\nkernel_table_bits = [8]\n")).unwrap();
+    std::fs::write(&ladder, format!("scene = \"{scene}\"\nsteps = 20\nnumerics = [\"I16F16\", \"I32F32\"]\nsubsteps = [1, 2]\ntail_cutoffs = [4]\nkernel_table_bits = [8]\nfield_grids = [10]\n")).unwrap();
     let out = d.join("out");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_kaen"))
         .args([
@@ -172,9 +198,11 @@ fn the_accuracy_command_writes_its_table_and_plot() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
-    assert!(csv.starts_with("setting,numeric,substeps,dt,tail_cutoff,kernel_table_bits,position_rms,temperature_rms,vortex_rms,stats_diff,matched,seconds_per_step,speedup,saturations\n"));
-    // I16F16 and I32F32 at dt/2; f64 and I16F16 at dt; I16F16 dt/2 cut 4R; table 8b.
-    assert_eq!(csv.lines().count(), 7, "{csv}");
+    assert!(csv.starts_with("setting,numeric,substeps,dt,tail_cutoff,kernel_table_bits,field_grid,position_rms,temperature_rms,vortex_rms,stats_diff,matched,seconds_per_step,speedup,saturations\n"));
+    // I16F16 and I32F32 at dt/2; f64 and I16F16 at dt; I16F16 dt/2 cut 4R; table 8b;
+    // grid 1/10.
+    assert_eq!(csv.lines().count(), 8, "{csv}");
+    assert!(csv.contains("\nI16F16 dt/2 grid 1/10,I16F16,2,"));
     assert!(csv.contains("\nI16F16 dt/2 table 8b,I16F16,2,"));
     assert!(std::fs::read(out.join("accuracy.png"))
         .unwrap()

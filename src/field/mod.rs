@@ -1,8 +1,10 @@
 //! The vortex field (SPEC 2): the sum of Rankine vortices (eq. (1)) plus the laminar wind.
 
 mod rankine;
+pub mod sampled;
 
 pub use rankine::{rankine, FieldView};
+pub use sampled::SampledField;
 
 use crate::num::Real;
 use crate::path;

@@ -22,6 +22,8 @@ struct Ladder {
     tail_cutoffs: Vec<i64>,
     #[serde(default)]
     kernel_table_bits: Vec<u32>,
+    #[serde(default)]
+    field_grids: Vec<i64>,
 }
 
 /// Reads and parses a study's ladder file; errors are one line at the file's place.
@@ -72,13 +74,14 @@ fn bad(file: &str, src: &str, offset: usize, key: &str, msg: String) -> RunError
     })
 }
 
-pub const HEADER: [&str; 14] = [
+pub const HEADER: [&str; 15] = [
     "setting",
     "numeric",
     "substeps",
     "dt",
     "tail_cutoff",
     "kernel_table_bits",
+    "field_grid",
     "position_rms",
     "temperature_rms",
     "vortex_rms",
@@ -150,6 +153,15 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
             format!("{b} must lie in [1, {max_bits}]"),
         ));
     }
+    if let Some(n) = l.field_grids.iter().find(|n| !(1..=1000).contains(*n)) {
+        return Err(bad(
+            path,
+            &src,
+            at("field_grids"),
+            "field_grids",
+            format!("{n} must lie in [1, 1000] (nodes per unit length)"),
+        ));
+    }
     let scene_path = Path::new(path)
         .parent()
         .unwrap_or(Path::new("."))
@@ -161,6 +173,7 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
         substeps: l.substeps.clone(),
         tail_cutoffs: l.tail_cutoffs.clone(),
         table_bits: l.kernel_table_bits.clone(),
+        field_grids: l.field_grids.clone(),
     };
     let settings = ladder(&rungs, sc.numeric);
     let refs = reference(&rungs);
@@ -189,6 +202,9 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
                 .unwrap_or_else(|| "none".into()),
             s.table_bits
                 .map(|b| b.to_string())
+                .unwrap_or_else(|| "exact".into()),
+            s.field_grid
+                .map(|n| format!("1/{n}"))
                 .unwrap_or_else(|| "exact".into()),
             format!("{:.6e}", e.position_rms),
             format!("{:.6e}", e.temperature_rms),

@@ -36,6 +36,9 @@ pub struct Params<N: Real> {
     pub tail_cutoff: Option<i64>,
     /// The clock of the motion passes (substeps of the scene's dt).
     pub motion: MotionClock<N>,
+    /// Approximation (off by default): particles read the vortex field interpolated from
+    /// a grid of this many nodes per unit length (`field::SampledField`).
+    pub field_grid: Option<i64>,
 }
 
 /// The motion clock (SPEC is open here; the dt ladder of the accuracy study needs it).
@@ -468,6 +471,7 @@ impl<N: Real> Params<N> {
             output: sc.output.clone(),
             tail_cutoff: None,
             motion: MotionClock::new(dt, p_alpha, p_beta, sc.substeps),
+            field_grid: None,
         })
     }
 }

@@ -4,7 +4,7 @@ pub mod plan;
 
 pub use plan::{Pass, Plan};
 
-use crate::field::{self, FieldView};
+use crate::field::{self, FieldView, SampledField};
 use crate::fuel::geometry::Pose;
 use crate::fuel::{self as fuelmod, collide::Hit, FuelState};
 use crate::grid::Grid;
@@ -42,6 +42,8 @@ struct MotionReport {
 #[derive(Debug, Default)]
 struct Scratch<N: Real> {
     view: FieldView<N>,
+    /// The grid-sampled field, if the run asks for that approximation.
+    sampled: Option<SampledField<N>>,
     grid: Grid<N>,
     field_x: Vec<N>,
     field_y: Vec<N>,
@@ -103,6 +105,9 @@ impl<N: Real> Engine<N> {
         };
         let mut scratch = Scratch {
             view: FieldView::new(),
+            sampled: params
+                .field_grid
+                .map(|n| SampledField::new(N::ratio(1, n), params.width, params.height)),
             grid: Grid::new(),
             field_x: Vec::new(),
             field_y: Vec::new(),
@@ -200,7 +205,12 @@ impl<N: Real> Engine<N> {
         let wind = field::wind_at(&self.params.wind, self.world.step);
         if let Some(s) = self.timed(Pass::ParticleField, |e| {
             let ps = &e.world.particles;
+            let mut node_sats = 0;
+            if let Some(sf) = e.scratch.sampled.as_mut() {
+                node_sats = sf.build(&e.scratch.view);
+            }
             let view = &e.scratch.view;
+            let sampled = e.scratch.sampled.as_ref();
             let n = ps.len();
             e.scratch.field_x.resize(n, N::ZERO);
             e.scratch.field_y.resize(n, N::ZERO);
@@ -213,7 +223,10 @@ impl<N: Real> Engine<N> {
                     sat::measure(|| {
                         for o in 0..fx.len() {
                             let i = c * interaction::CHUNK + o;
-                            let (vx, vy) = view.velocity_at(ps.x[i], ps.y[i], None);
+                            let (vx, vy) = match sampled {
+                                Some(sf) => sf.at(ps.x[i], ps.y[i]),
+                                None => view.velocity_at(ps.x[i], ps.y[i], None),
+                            };
                             fx[o] = vx.add(wind.0);
                             fy[o] = vy.add(wind.1);
                         }
@@ -221,6 +234,7 @@ impl<N: Real> Engine<N> {
                     .1
                 })
                 .sum::<u64>()
+                + node_sats
         }) {
             out.worker_sats += s;
         }
