@@ -87,6 +87,13 @@ fn step_100k(c: &mut Criterion) {
     // I32F32 is left out here: its warm-up alone takes minutes (see benches/README.md).
     bench_step(c, "step_100k", warmed::<I16F16>("campfire_100k", 200), 15);
     bench_step(c, "step_100k", warmed::<f64>("campfire_100k", 200), 15);
+    // The approximation that pays at this density: the field sampled on a 1/20 grid.
+    let e = warmed::<I16F16>("campfire_100k", 200);
+    let mut p = e.params.clone();
+    p.field_grid = Some(20);
+    let mut g = Engine::new(p);
+    g.world = e.world;
+    bench_step(c, "step_100k_grid20", g, 15);
 }
 
 criterion_group!(benches, step_10k, passes_10k, step_100k);
