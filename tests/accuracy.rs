@@ -169,6 +169,19 @@ fn approximations_are_off_by_default_and_off_change_no_bit() {
         ..Setting::exact(Numeric::I16F16, 1)
     };
     assert_ne!(plain, run_setting(&short, &sampled, 40).unwrap().hash);
+    // A scene can ask for approximations itself; the study's settings override them, so
+    // its exact rungs (and the reference) stay exact.
+    let mut approx = short.clone();
+    approx.approx.field_grid = Some(20);
+    let pa = kaen::scene::params::Params::<kaen::num::I16F16>::from_scene(&approx).unwrap();
+    assert_eq!(pa.field_grid, Some(20));
+    assert_ne!(plain, kaen::run::hash_only(&approx).unwrap());
+    assert_eq!(
+        plain,
+        run_setting(&approx, &Setting::exact(Numeric::I16F16, 1), 40)
+            .unwrap()
+            .hash
+    );
     // One substep is the paper's scheme, bit for bit; more change the run.
     assert_eq!(p.motion.substeps, 1);
     assert_ne!(

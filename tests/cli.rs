@@ -294,6 +294,20 @@ const BAD: &[(&str, &str, usize, &str, &str)] = &[
     ),
     // dt below what the format represents meaningfully.
     ("dt = 0.02", "dt = 0.0001", 3, "dt", "smallest step"),
+    (
+        "trace_vortices = \"all\"",
+        "trace_vortices = \"all\"\n[approximations]\nkernel_table_bits = 17",
+        34,
+        "approximations.kernel_table_bits",
+        "must lie in",
+    ),
+    (
+        "trace_vortices = \"all\"",
+        "trace_vortices = \"all\"\n[approximations]\nfield_grids = 10",
+        34,
+        "approximations.field_grids",
+        "unknown key",
+    ),
     // Motion substeps: a range, and dt / substeps must stay representable.
     (
         "dt = 0.02",

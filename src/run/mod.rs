@@ -105,11 +105,13 @@ pub fn explain(scene: &Scene) -> Result<String, SceneError> {
         let params = Params::<N>::from_scene(scene)?;
         let eng = Engine::new(params);
         Ok(format!(
-            "scene {} ({} steps, {}):\n{}",
+            "scene {} ({} steps, {}, {} substep(s)):\n{}approximations: {}\n",
             scene.name,
             scene.steps,
             N::NAME,
-            eng.plan.explain()
+            scene.substeps,
+            eng.plan.explain(),
+            scene.approx.describe()
         ))
     })
 }
@@ -296,6 +298,8 @@ fn write_run<N: Real>(
         "numeric": N::NAME,
         "steps": steps,
         "dt": scene.dt.d.to_string(),
+        "substeps": scene.substeps,
+        "approximations": scene.approx,
         "final_hash": hex(final_hash),
         "kaen_version": env!("CARGO_PKG_VERSION"),
         "saturations": eng.saturations,

@@ -626,6 +626,28 @@ impl<'a> Cx<'a> {
             });
         }
 
+        let approx = match &r.approximations {
+            None => Approximations::default(),
+            Some(a) => {
+                let opt = |v: &Option<raw::I>, key: &str, lo: i64, hi: i64| match v {
+                    Some(i) => self
+                        .int(i, &format!("approximations.{key}"), lo, hi)
+                        .map(Some),
+                    None => Ok(None),
+                };
+                Approximations {
+                    tail_cutoff: opt(&a.tail_cutoff, "tail_cutoff", 1, 1000)?,
+                    kernel_table_bits: opt(
+                        &a.kernel_table_bits,
+                        "kernel_table_bits",
+                        1,
+                        crate::particle::kernel_table::MAX_BITS as i64,
+                    )?
+                    .map(|b| b as u32),
+                    field_grid: opt(&a.field_grid, "field_grid", 1, 1000)?,
+                }
+            }
+        };
         let output = match &r.output {
             Some(o) => OutputOpts {
                 radius_bins: match &o.radius_bins {
@@ -724,6 +746,7 @@ impl<'a> Cx<'a> {
             obstacle_paths,
             fuels,
             output,
+            approx,
             render,
         })
     }

@@ -72,8 +72,42 @@ pub struct Scene {
     pub obstacle_paths: Vec<Vec<(u64, Val, Val)>>,
     pub fuels: Vec<FuelRegion>,
     pub output: OutputOpts,
+    /// Approximations that trade accuracy for time (all off unless the scene asks).
+    pub approx: Approximations,
     /// Pictures, if the scene asks for them.
     pub render: Option<crate::render::RenderOpts>,
+}
+
+/// The `[approximations]` table: each is off (`None`) unless given. See docs/accuracy.md.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Approximations {
+    /// Cut each vortex's 1/r tail beyond this many radii.
+    pub tail_cutoff: Option<i64>,
+    /// Kernel tables of 2^bits cells.
+    pub kernel_table_bits: Option<u32>,
+    /// The field sampled on a grid of this many nodes per unit length.
+    pub field_grid: Option<i64>,
+}
+
+impl Approximations {
+    /// "none", or the approximations in force, for `--explain` and messages.
+    pub fn describe(&self) -> String {
+        let mut v = Vec::new();
+        if let Some(c) = self.tail_cutoff {
+            v.push(format!("vortex tail cut off beyond {c} R"));
+        }
+        if let Some(b) = self.kernel_table_bits {
+            v.push(format!("kernel tables of 2^{b} cells"));
+        }
+        if let Some(n) = self.field_grid {
+            v.push(format!("field sampled on a 1/{n} grid"));
+        }
+        if v.is_empty() {
+            "none".into()
+        } else {
+            v.join(", ")
+        }
+    }
 }
 
 /// A fuel region (SPEC 4 and 7): square cells of side `cell` on a grid, kept as a graph

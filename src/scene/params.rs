@@ -451,7 +451,7 @@ impl<N: Real> Params<N> {
                 log_edges(lo, hi, sc.output.radius_bins)
             }
         };
-        Ok(Params {
+        let mut params = Params {
             name: sc.name.clone(),
             seed: sc.seed,
             steps: sc.steps,
@@ -471,8 +471,13 @@ impl<N: Real> Params<N> {
             output: sc.output.clone(),
             tail_cutoff: None,
             motion: MotionClock::new(dt, p_alpha, p_beta, sc.substeps),
-            field_grid: None,
-        })
+            field_grid: sc.approx.field_grid,
+        };
+        params.tail_cutoff = sc.approx.tail_cutoff;
+        if sc.approx.kernel_table_bits.is_some() {
+            params.set_kernel_table_bits(sc.approx.kernel_table_bits);
+        }
+        Ok(params)
     }
 }
 

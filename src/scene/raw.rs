@@ -29,6 +29,7 @@ pub struct Scene {
     #[serde(default, rename = "fuel")]
     pub fuels: Vec<Fuel>,
     pub output: Option<Output>,
+    pub approximations: Option<Approximations>,
     pub render: Option<Render>,
 }
 
@@ -233,6 +234,14 @@ pub struct PoseKey {
     pub x: F,
     pub y: F,
     pub angle: Option<F>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Approximations {
+    pub tail_cutoff: Option<I>,
+    pub kernel_table_bits: Option<I>,
+    pub field_grid: Option<I>,
 }
 
 #[derive(Deserialize)]
