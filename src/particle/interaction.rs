@@ -68,7 +68,12 @@ impl<N: Real> Neighbours<N> for AllPairs {
 /// so the pair's two directions share them.
 #[inline(always)]
 fn kernels<N: Real>(k: &ParticleP<N>, want: Wanted, dx: N, dy: N) -> (N, N) {
-    let s = scaled_dist2(dx, dy, k.inv_d2);
+    kernels_at(k, want, scaled_dist2(dx, dy, k.inv_d2), dx, dy)
+}
+
+/// As [`kernels`], given s = d²/D².
+#[inline(always)]
+fn kernels_at<N: Real>(k: &ParticleP<N>, want: Wanted, s: N, dx: N, dy: N) -> (N, N) {
     let g = if want.heat { k.tables.bell(s) } else { N::ZERO };
     let f = if want.force {
         let s1 = if k.same_range {
@@ -229,9 +234,17 @@ fn both_ways<N: Real>(
 ) {
     let (dx, dy) = (xj.sub(xi), yj.sub(yi));
     let (rx, ry) = (xi.sub(xj), yi.sub(yj));
+    let exact_mirror = rx == dx.neg() && ry == dy.neg();
+    let s = scaled_dist2(dx, dy, k.inv_d2);
+    // Most candidates lie beyond D. With D1 <= D they lie beyond D1 too (s1 >= s: 1/D1² >=
+    // 1/D² and rounding is monotonic), every term is an exact zero, and skipping them
+    // changes no bit.
+    if exact_mirror && s >= N::ONE && (!want.force || k.d1_within_d) {
+        return;
+    }
     let mut other = PairSums::<N>::new();
-    if rx == dx.neg() && ry == dy.neg() {
-        let (g, f) = kernels(k, want, dx, dy);
+    if exact_mirror {
+        let (g, f) = kernels_at(k, want, s, dx, dy);
         me.terms(want, g, f, dx, dy, tj);
         other.terms(want, g, f, rx, ry, ti);
     } else {

@@ -151,6 +151,8 @@ pub struct ParticleP<N: Real> {
     pub inv_d1_2: N,
     /// D == D1: one s = d²/D² serves both kernels.
     pub same_range: bool,
+    /// 1/D1² >= 1/D² (as the format holds them): a pair beyond D is beyond D1.
+    pub d1_within_d: bool,
     /// The kernels over s: exact tables where the format allows (see `kernel_table`).
     pub tables: KernelTables<N>,
     pub flame_death_temp: Option<N>,
@@ -317,6 +319,7 @@ impl<N: Real> Params<N> {
             d1_2: d1.mul(d1),
             inv_d1_2: inv_square(d1),
             same_range: d == d1,
+            d1_within_d: inv_square(d1) >= inv_square(d),
             tables: KernelTables::exact(d1),
             flame_death_temp: match &pc.flame_death_temp {
                 Some(v) => Some(c(v)?),
