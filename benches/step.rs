@@ -6,7 +6,9 @@
 //!   about 10^5 particles and 200 vortices) after 200 steps of warm-up;
 //! - `pass_1e4_<format>/<pass>`: the time of each pass the scene runs, measured inside real
 //!   steps (criterion's `iter_custom` with the engine's own per-pass clock), so each pass is
-//!   timed on the state it really sees.
+//!   timed on the state it really sees; `pass_board_I16F16/*` and `pass_pot_moving_I16F16/*`
+//!   add the fire and moving-body passes (no shipped scene has scripted vortices, whose pass
+//!   is a few pushes at their start steps).
 //!
 //! `cargo bench --bench step`; figures and how to keep a baseline in benches/README.md.
 
@@ -52,8 +54,13 @@ fn bench_step<N: Real>(c: &mut Criterion, group: &str, mut e: Engine<N>, secs: u
     g.finish();
 }
 
-fn bench_passes<N: Real>(c: &mut Criterion, mut e: Engine<N>) {
-    let mut g = c.benchmark_group(format!("pass_1e4_{}", N::NAME));
+/// Each pass of the scene, timed inside real steps. `make` builds the warmed engine; after
+/// `span` measured steps it is rebuilt (untimed), so a scene that burns out is measured while
+/// it burns.
+fn bench_passes<N: Real>(c: &mut Criterion, label: &str, make: impl Fn() -> Engine<N>, span: u64) {
+    let mut e = make();
+    let start = e.world.step;
+    let mut g = c.benchmark_group(format!("pass_{label}_{}", N::NAME));
     g.sample_size(10).measurement_time(Duration::from_secs(3));
     for pass in Pass::ALL {
         if !e.plan.has(pass) {
@@ -61,11 +68,16 @@ fn bench_passes<N: Real>(c: &mut Criterion, mut e: Engine<N>) {
         }
         g.bench_function(pass.name(), |b| {
             b.iter_custom(|iters| {
-                let before = e.pass_time[pass.index()];
+                let mut spent = Duration::ZERO;
                 for _ in 0..iters {
+                    if e.world.step >= start + span {
+                        e = make();
+                    }
+                    let before = e.pass_time[pass.index()];
                     e.step();
+                    spent += e.pass_time[pass.index()] - before;
                 }
-                e.pass_time[pass.index()] - before
+                spent
             })
         });
     }
@@ -79,8 +91,16 @@ fn step_10k(c: &mut Criterion) {
 }
 
 fn passes_10k(c: &mut Criterion) {
-    bench_passes(c, warmed_campfire::<I16F16>(10_000));
-    bench_passes(c, warmed_campfire::<f64>(10_000));
+    // campfire is in a steady state: one warm-up serves every pass.
+    bench_passes(c, "1e4", || warmed_campfire::<I16F16>(10_000), u64::MAX / 2);
+    bench_passes(c, "1e4", || warmed_campfire::<f64>(10_000), u64::MAX / 2);
+}
+
+/// The passes campfire does not run: fuel emission, fuel heat and collisions (board, steps
+/// 100 to 400 while it burns), moving bodies (pot_moving, steps 100 to 400).
+fn passes_fire(c: &mut Criterion) {
+    bench_passes(c, "board", || warmed::<I16F16>("board", 100), 300);
+    bench_passes(c, "pot_moving", || warmed::<I16F16>("pot_moving", 100), 300);
 }
 
 fn step_100k(c: &mut Criterion) {
@@ -96,5 +116,5 @@ fn step_100k(c: &mut Criterion) {
     bench_step(c, "step_100k_grid20", g, 15);
 }
 
-criterion_group!(benches, step_10k, passes_10k, step_100k);
+criterion_group!(benches, step_10k, passes_10k, passes_fire, step_100k);
 criterion_main!(benches);
