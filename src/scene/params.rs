@@ -216,19 +216,20 @@ impl<N: Real> Params<N> {
     pub fn from_scene(sc: &Scene) -> Result<Params<N>, SceneError> {
         let c = |v: &Val| conv::<N>(sc, v);
         let dt = c(&sc.dt)?;
+        // dt, and dt / substeps, must be steps the format represents meaningfully.
+        let too_small = |what: String| SceneError {
+            file: sc.file.clone(),
+            line: sc.dt.loc.line,
+            col: sc.dt.loc.col,
+            key: "dt".into(),
+            msg: format!(
+                "{what} is below the smallest step {} represents meaningfully ({})",
+                N::NAME,
+                min_dt::<N>().to_f64()
+            ),
+        };
         if dt < min_dt::<N>() {
-            return Err(SceneError {
-                file: sc.file.clone(),
-                line: sc.dt.loc.line,
-                col: sc.dt.loc.col,
-                key: "dt".into(),
-                msg: format!(
-                    "{} is below the smallest step {} represents meaningfully ({})",
-                    sc.dt.d,
-                    N::NAME,
-                    min_dt::<N>().to_f64()
-                ),
-            });
+            return Err(too_small(sc.dt.d.to_string()));
         }
         let rect = |r: &Rect| -> Result<[N; 4], SceneError> {
             Ok([c(&r.x_min)?, c(&r.y_min)?, c(&r.x_max)?, c(&r.y_max)?])
@@ -334,18 +335,7 @@ impl<N: Real> Params<N> {
         let (p_alpha, p_beta) = (p.alpha, p.beta);
         let sub_dt = dt.mul_ratio(1, sc.substeps.max(1) as i64);
         if sub_dt < min_dt::<N>() {
-            return Err(SceneError {
-                file: sc.file.clone(),
-                line: sc.dt.loc.line,
-                col: sc.dt.loc.col,
-                key: "dt".into(),
-                msg: format!(
-                    "dt / substeps = {} is below the smallest step {} represents meaningfully ({})",
-                    sub_dt.to_f64(),
-                    N::NAME,
-                    min_dt::<N>().to_f64()
-                ),
-            });
+            return Err(too_small(format!("dt / substeps = {}", sub_dt.to_f64())));
         }
         let sources = sc
             .sources
