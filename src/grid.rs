@@ -133,13 +133,6 @@ impl<N: Real> Grid<N> {
         &self.order
     }
 
-    /// Calls `f(k)` with the cell-order positions (not the indices) of the points in the 3x3
-    /// cells around (px, py): for loops over arrays copied into cell order.
-    #[inline]
-    pub fn for_each_near_sorted(&self, px: N, py: N, mut f: impl FnMut(usize)) {
-        self.rows_near(px, py, |a, b| (a..b).for_each(&mut f));
-    }
-
     /// Calls `f(j)` for every point in the 3x3 cells around (px, py), the point's own index
     /// included if it is one of them.
     #[inline]
@@ -152,7 +145,7 @@ impl<N: Real> Grid<N> {
     /// The ranges of cell-order positions of the (up to) three rows of the 3x3 block around
     /// (px, py): the cells of one row are contiguous in `order`.
     #[inline]
-    pub fn rows_near(&self, px: N, py: N, mut f: impl FnMut(usize, usize)) {
+    fn rows_near(&self, px: N, py: N, mut f: impl FnMut(usize, usize)) {
         let cx = self.coord(px, self.nx);
         let cy = self.coord(py, self.ny);
         for gy in (cy - 1).max(0)..=(cy + 1).min(self.ny - 1) {
