@@ -251,6 +251,41 @@ fn cooling<N: Real>() {
     }
 }
 
+/// Eq. (8) on a motion clock of k = 4 substeps: an isolated particle cools as
+/// T_n = T0 (1 - (1-α)/k)^(k n) (the rescaled α, k times a step), and its age still counts
+/// scene steps.
+fn substep_cooling<N: Real>() {
+    let src = format!(
+        "substeps = 4\n{}\n[particles]\nalpha = 0.9\nbeta = 0.05\nD = 0.1\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\nrate = 1\nT0 = 1.0\n",
+        header(40)
+    );
+    let mut e = engine::<N>(&src);
+    assert_eq!(e.params.motion.substeps, 4);
+    for n in 1..=30u32 {
+        e.step();
+        e.params.sources[0].rate = 0;
+        let ps = &e.world.particles;
+        assert_eq!(ps.len(), 1);
+        assert_eq!(ps.age[0], n);
+        let want = (1.0 - 0.1f64 / 4.0).powi(4 * n as i32);
+        let got = ps.temp[0].to_f64();
+        assert!(
+            (got - want).abs() <= 4.0 * n as f64 * N::EPS.to_f64() + 1e-12,
+            "{} n={n}: {got} vs {want}",
+            N::NAME
+        );
+    }
+}
+
+#[test]
+fn eq8_substep_cooling_i16f16() {
+    substep_cooling::<I16F16>();
+}
+#[test]
+fn eq8_substep_cooling_f64() {
+    substep_cooling::<f64>();
+}
+
 #[test]
 fn eq8_isolated_cooling_i16f16() {
     cooling::<I16F16>();
