@@ -1,6 +1,7 @@
 //! The vortex field (SPEC 2): the sum of Rankine vortices (eq. (1)) plus the laminar wind.
 
 mod rankine;
+mod rankine_avx512;
 pub mod sampled;
 
 pub use rankine::{rankine, FieldView};

@@ -7,6 +7,7 @@
 //! `v_R / R` (omega) and `v_R R` (gamma), signed by the rotation, are computed once per vortex
 //! per step in [`FieldView`]; a pair then costs one comparison and, in the tail, one division.
 
+use super::rankine_avx512::{self, Wide};
 use crate::num::Real;
 use crate::state::Vortices;
 
@@ -33,6 +34,9 @@ pub struct FieldView<N: Real> {
     /// With a tail cut-off: the squared radius beyond which each vortex is left out.
     pub cut2: Vec<N>,
     pub cutoff: bool,
+    /// The same columns for the vector kernel (32-bit formats without a cut-off; else
+    /// empty).
+    wide: Wide,
 }
 
 impl<N: Real> FieldView<N> {
@@ -45,6 +49,7 @@ impl<N: Real> FieldView<N> {
             gamma: Vec::new(),
             cut2: Vec::new(),
             cutoff: false,
+            wide: Wide::default(),
         }
     }
 
@@ -76,6 +81,20 @@ impl<N: Real> FieldView<N> {
                 self.cut2.push(rc.mul(rc));
             }
         }
+        self.wide.clear();
+        if !self.cutoff && N::raw32(&self.x).is_some() && crate::num::vector::avx512() {
+            fn raw<N: Real>(v: &[N]) -> &[i32] {
+                N::raw32(v).unwrap_or(&[])
+            }
+            self.wide.build(
+                N::FRAC_BITS,
+                raw::<N>(&self.x),
+                raw::<N>(&self.y),
+                raw::<N>(&self.r2),
+                raw::<N>(&self.omega),
+                raw::<N>(&self.gamma),
+            );
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -86,10 +105,32 @@ impl<N: Real> FieldView<N> {
         self.x.is_empty()
     }
 
+    /// `velocity_at` by the AVX-512 kernel, for 32-bit formats without a cut-off (the same
+    /// bits; `None` where it does not apply or a pair needs the scalar rules).
+    #[inline]
+    fn vector_sum(&self, px: N, py: N, skip: Option<usize>) -> Option<(N, N)> {
+        if self.cutoff {
+            return None;
+        }
+        if self.wide.len() != self.x.len() {
+            return None;
+        }
+        let (ax, ay) = rankine_avx512::sum(&self.wide, px.to_raw32(), py.to_raw32(), skip)?;
+        Some((N::from_raw_sum(ax), N::from_raw_sum(ay)))
+    }
+
     /// The vortices' velocity at (px, py), summed exactly; `skip` leaves one vortex out (a
     /// vortex is not moved by its own field).
     #[inline]
     pub fn velocity_at(&self, px: N, py: N, skip: Option<usize>) -> (N, N) {
+        if let Some(sum) = self.vector_sum(px, py, skip) {
+            return sum;
+        }
+        self.scalar_velocity_at(px, py, skip)
+    }
+
+    /// `velocity_at` by the scalar rules alone (what the vector kernel must equal).
+    pub fn scalar_velocity_at(&self, px: N, py: N, skip: Option<usize>) -> (N, N) {
         let mut ax = N::ACC_ZERO;
         let mut ay = N::ACC_ZERO;
         for k in 0..self.x.len() {

@@ -283,6 +283,29 @@ macro_rules! impl_fixed {
             }
 
             #[inline]
+            fn raw32(s: &[Self]) -> Option<&[i32]> {
+                if !$narrow {
+                    return None;
+                }
+                // SAFETY: the `fixed` types are `repr(transparent)` over their raw integer,
+                // which is i32 for the narrow formats (checked by the size test below).
+                debug_assert_eq!(std::mem::size_of::<Self>(), 4);
+                Some(unsafe { std::slice::from_raw_parts(s.as_ptr().cast::<i32>(), s.len()) })
+            }
+
+            #[inline]
+            fn to_raw32(self) -> i32 {
+                assert!($narrow);
+                self.to_bits() as i32
+            }
+
+            #[inline]
+            fn from_raw_sum(acc: i64) -> Self {
+                assert!($narrow);
+                sat_from_wide(acc as $W)
+            }
+
+            #[inline]
             fn hash_bytes(self, out: &mut StateHasher) {
                 out.write_bytes(&self.to_bits().to_le_bytes());
             }

@@ -22,6 +22,7 @@ mod fixed_impl;
 mod float_impl;
 pub mod qmath;
 pub mod sat;
+pub mod vector;
 
 pub use decimal::Decimal;
 pub use fixed_impl::{I16F16, I24F8, I32F32, I48F16};
@@ -125,6 +126,23 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn acc_merge(a: Self::Acc, b: Self::Acc) -> Self::Acc;
     /// Saturates the accumulated sum once.
     fn acc_finish(acc: Self::Acc) -> Self;
+
+    /// For the formats stored in 32 bits (I16F16, I24F8): the raw bits of a slice, which the
+    /// vector kernels read; `None` for the others.
+    fn raw32(s: &[Self]) -> Option<&[i32]> {
+        let _ = s;
+        None
+    }
+    /// The raw bits of a value of a 32-bit format (`raw32` is `Some`).
+    fn to_raw32(self) -> i32 {
+        unreachable!("{} is not a 32-bit format", Self::NAME)
+    }
+    /// A wide sum of raw bits from a vector kernel, saturated once, as `acc_finish` does
+    /// (32-bit formats, whose `Acc` is i64).
+    fn from_raw_sum(acc: i64) -> Self {
+        let _ = acc;
+        unreachable!("{} is not a 32-bit format", Self::NAME)
+    }
 
     /// The bits of the value in little-endian order, for the state hash.
     fn hash_bytes(self, out: &mut crate::hash::StateHasher);

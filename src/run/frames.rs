@@ -127,7 +127,7 @@ impl<N: Real> FrameWriter<N> {
     pub fn after_step(&mut self, eng: &Engine<N>) -> Result<(), RunError> {
         self.exposure.after_step(&eng.world);
         let step = eng.world.step;
-        if step % self.exposure.opts.every != 0 {
+        if !step.is_multiple_of(self.exposure.opts.every) {
             return Ok(());
         }
         let f = if self.exposure.opts.profile {

@@ -202,7 +202,7 @@ fn write_run<N: Real>(
         let w = &eng.world;
         let row = StatsRow::of(w, &eng.params, rep);
         if let Some(fc) = &mut fuel_csv {
-            if w.step % fuel_every == 0 || w.step == steps {
+            if w.step.is_multiple_of(fuel_every) || w.step == steps {
                 for r in fuel_rows(w, &eng.params) {
                     fc.write_record(&r).map_err(io(&fuel_path))?;
                 }

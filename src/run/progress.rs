@@ -41,12 +41,12 @@ impl Progress {
             Progress::Off => {}
             Progress::Bar(b) => {
                 b.set_position(step);
-                if step % 16 == 0 {
+                if step.is_multiple_of(16) {
                     b.set_message(format!("{particles} particles, {vortices} vortices"));
                 }
             }
             Progress::Lines { name, every, total } => {
-                if step % every == 0 || step == *total {
+                if step.is_multiple_of(*every) || step == *total {
                     eprintln!(
                         "kaen: {name}: step {step}/{total} ({}%), {particles} particles, {vortices} vortices",
                         step * 100 / total.max(&1)

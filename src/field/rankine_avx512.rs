@@ -1,0 +1,385 @@
+//! The Rankine sum of [`super::FieldView::velocity_at`] on eight vortices at a time
+//! (AVX-512), for the formats stored in 32 bits with F fractional bits.
+//!
+//! Each lane follows the scalar rules on the raw bits exactly: offsets in i64, `r2` as the
+//! sum of the two rounded squares (compared with R²), the core's `omega` or the tail's
+//! `k = round(|Γ| 2^2F / (dx² + dy²))` signed by Γ, then `round(c dy)` and `round(c dx)`
+//! with ties away from zero, summed with wrapping i64 adds. Integer SIMD has no division,
+//! so `k` comes from a reciprocal (a 16-entry table and three Newton steps, always from
+//! below) and two remainder corrections, which make it the exact quotient (tested against
+//! the hardware division). A lane where the scalar code would saturate, or where that
+//! division is not proven exact, marks the point: the caller then runs the scalar loop,
+//! which counts the saturation. So the sums are the scalar ones, bit for bit.
+
+/// The vortex constants of a [`super::FieldView`] widened to the kernel's i64 lanes, with
+/// `|Γ| 2^2F` (the tail's numerator) precomputed.
+#[derive(Clone, Debug, Default)]
+pub struct Wide {
+    x: Vec<i64>,
+    y: Vec<i64>,
+    r2: Vec<i64>,
+    omega: Vec<i64>,
+    gamma: Vec<i64>,
+    num: Vec<i64>,
+    frac: u32,
+    /// Every centre lies within `bound(frac)` (see [`sum`]); else the kernel is not used.
+    in_bounds: bool,
+}
+
+/// Coordinates below 2^(F+5) in magnitude (32 units) keep |dx| < 2^(F+6), so the offsets,
+/// the rounded squares and their sum cannot saturate and dx² + dy² < 2^(2F+13) stays in the
+/// range where the vector division is exact: those checks leave the pair loop.
+fn bound(frac: u32) -> i64 {
+    1 << (frac + 5)
+}
+
+impl Wide {
+    /// Refills from the raw bits of the view's columns (`frac` fractional bits, at most 17).
+    pub fn build(&mut self, frac: u32, x: &[i32], y: &[i32], r2: &[i32], om: &[i32], ga: &[i32]) {
+        let wide = |v: &mut Vec<i64>, s: &[i32]| {
+            v.clear();
+            v.extend(s.iter().map(|&a| a as i64));
+        };
+        wide(&mut self.x, x);
+        wide(&mut self.y, y);
+        wide(&mut self.r2, r2);
+        wide(&mut self.omega, om);
+        wide(&mut self.gamma, ga);
+        self.num.clear();
+        self.num.extend(
+            ga.iter()
+                .map(|&g| ((g as i64).unsigned_abs() << (2 * frac)) as i64),
+        );
+        self.frac = frac;
+        let b = bound(frac);
+        self.in_bounds = frac <= 17 && x.iter().chain(y).all(|&c| (c as i64).abs() < b);
+    }
+
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.in_bounds = false;
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+}
+
+/// The wide sums (Σ vx, Σ vy) at (px, py) over every vortex but `skip`, or `None` when the
+/// kernel does not apply (no AVX-512, a point or centre out of bounds) or a pair needs the
+/// scalar rules (a saturation).
+#[inline]
+pub fn sum(w: &Wide, px: i32, py: i32, skip: Option<usize>) -> Option<(i64, i64)> {
+    let b = bound(w.frac);
+    if !w.in_bounds || (px as i64).abs() >= b || (py as i64).abs() >= b {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::num::vector::avx512() {
+        // SAFETY: the CPU has the features the function is compiled for (checked above).
+        return unsafe { imp::sum(w, px, py, skip.unwrap_or(usize::MAX)) };
+    }
+    let _ = skip;
+    None
+}
+
+/// 2^61 / e from below, for e in (2^30, 2^31] with the leading bits `i` (of d = e - 1):
+/// entry i is floor(2^36 / (33 + i)) <= 2^61 / e, computed by integer code.
+#[cfg(target_arch = "x86_64")]
+const RECIP_SEED: [i32; 32] = {
+    let mut t = [0i32; 32];
+    let mut i = 0;
+    while i < 32 {
+        t[i] = ((1i64 << 36) / (33 + i as i64)) as i32;
+        i += 1;
+    }
+    t
+};
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod imp {
+    use super::{Wide, RECIP_SEED};
+    use std::arch::x86_64::*;
+
+    /// a * b for a < 2^32 and any b, modulo 2^64, from two 32x32 products (shorter latency
+    /// than vpmullq).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn mul_lo(a: __m512i, b: __m512i) -> __m512i {
+        let lo = _mm512_mul_epu32(a, b);
+        let hi = _mm512_mul_epu32(a, _mm512_srli_epi64::<32>(b));
+        _mm512_add_epi64(lo, _mm512_slli_epi64::<32>(hi))
+    }
+
+    /// floor(n / d) in each lane, for 2 <= d < 2^60 and quotients below 2^32, and the lanes
+    /// whose quotient reaches 2^31 (the caller's saturation, left to the scalar rules).
+    ///
+    /// With lz leading zeros, d' = floor(d 2^(lz-33)) is in [2^30, 2^31) and e = d' + 1
+    /// exceeds d 2^(lz-33); v <= 2^61/e from a 32-entry table and two Newton steps, each of
+    /// which stays below (x(2 - ex) <= 1/e) with floored products, to about 2^-20. Then
+    /// q = floor(n v / 2^(94-lz)) <= n/d is short by less than 2^11, the remainder's own
+    /// estimate adds all of that but at most one, and a last comparison adds that one.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn div_floor(n: __m512i, d: __m512i) -> (__m512i, __mmask8) {
+        let lz = _mm512_lzcnt_epi64(d);
+        let dn = _mm512_srli_epi64::<33>(_mm512_sllv_epi64(d, lz));
+        let e = _mm512_add_epi64(dn, _mm512_set1_epi64(1));
+        let idx = _mm512_srli_epi64::<25>(_mm512_and_si512(dn, _mm512_set1_epi64(31 << 25)));
+        // SAFETY: reads 16 + 16 i32 from a 32-entry array.
+        let (lo, hi) = unsafe {
+            (
+                _mm512_loadu_si512(RECIP_SEED.as_ptr().cast()),
+                _mm512_loadu_si512(RECIP_SEED.as_ptr().add(16).cast()),
+            )
+        };
+        // Dword lookups; the odd (upper) dwords are zeroed, leaving the entry in each qword.
+        let mut v = _mm512_maskz_permutex2var_epi32(0x5555, lo, idx, hi);
+        let two61 = _mm512_set1_epi64(1 << 61);
+        for _ in 0..2 {
+            let err = _mm512_sub_epi64(two61, _mm512_mul_epu32(e, v));
+            let c = _mm512_mul_epu32(v, _mm512_srli_epi64::<30>(err));
+            v = _mm512_add_epi64(v, _mm512_srli_epi64::<31>(c));
+        }
+        let sh = _mm512_sub_epi64(_mm512_set1_epi64(62), lz);
+        // floor(x v / 2^(94 - lz)) for a 64-bit x, from two 32x32 products.
+        let est = |x: __m512i| {
+            let a = _mm512_mul_epu32(_mm512_srli_epi64::<32>(x), v);
+            let b = _mm512_mul_epu32(x, v);
+            _mm512_srlv_epi64(_mm512_add_epi64(a, _mm512_srli_epi64::<32>(b)), sh)
+        };
+        let mut q = est(n);
+        let mut r = _mm512_sub_epi64(n, mul_lo(q, d));
+        let dq = est(r);
+        q = _mm512_add_epi64(q, dq);
+        r = _mm512_sub_epi64(r, mul_lo(dq, d));
+        let more = _mm512_cmpge_epu64_mask(r, d);
+        q = _mm512_mask_add_epi64(q, more, q, _mm512_set1_epi64(1));
+        let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
+        (q, big)
+    }
+
+    /// `round_shr` of the scalar code: (p + half - [p < 0]) >> f, arithmetic.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn round_shr(p: __m512i, half: __m512i, f: __m512i) -> __m512i {
+        let t = _mm512_sub_epi64(_mm512_add_epi64(p, half), _mm512_srli_epi64::<63>(p));
+        _mm512_srav_epi64(t, f)
+    }
+
+    /// See [`super::sum`] (whose bounds checks this relies on); `skip` is usize::MAX for
+    /// none.
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn sum(w: &Wide, px: i32, py: i32, skip: usize) -> Option<(i64, i64)> {
+        let n = w.x.len();
+        assert!(
+            w.y.len() == n
+                && w.r2.len() == n
+                && w.omega.len() == n
+                && w.gamma.len() == n
+                && w.num.len() == n
+        );
+        let pxv = _mm512_set1_epi64(px as i64);
+        let pyv = _mm512_set1_epi64(py as i64);
+        let f = _mm512_set1_epi64(w.frac as i64);
+        let half = _mm512_set1_epi64(1 << (w.frac - 1));
+        let max = _mm512_set1_epi64(i32::MAX as i64);
+        let zero = _mm512_setzero_si512();
+        let (mut ax, mut ay) = (zero, zero);
+        let mut bad: __mmask8 = 0;
+        let mut k = 0;
+        while k < n {
+            let left = n - k;
+            let mut m: __mmask8 = if left >= 8 {
+                0xff
+            } else {
+                ((1u32 << left) - 1) as u8
+            };
+            if skip >= k && skip < k + 8 {
+                m &= !(1u8 << (skip - k));
+            }
+            // SAFETY: masked loads touch only lanes k..k + left, inside the slices.
+            let ld = |s: &[i64]| unsafe { _mm512_maskz_loadu_epi64(m, s.as_ptr().add(k)) };
+            let dx = _mm512_sub_epi64(pxv, ld(&w.x));
+            let dy = _mm512_sub_epi64(pyv, ld(&w.y));
+            let dx2 = _mm512_mul_epi32(dx, dx);
+            let dy2 = _mm512_mul_epi32(dy, dy);
+            let r2 = _mm512_add_epi64(
+                _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
+                _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
+            );
+            let inside = _mm512_cmple_epi64_mask(r2, ld(&w.r2));
+            // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(2F-1) there.
+            let n2 = _mm512_add_epi64(dx2, dy2);
+            let num = _mm512_add_epi64(ld(&w.num), _mm512_srli_epi64::<1>(n2));
+            let (q, big) = div_floor(num, n2);
+            let gneg = _mm512_cmplt_epi64_mask(ld(&w.gamma), zero);
+            let kt = _mm512_mask_sub_epi64(q, gneg, zero, q);
+            let c = _mm512_mask_blend_epi64(inside, kt, ld(&w.omega));
+            let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
+            let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
+            // Where the narrowing (or the negation of rx) would saturate.
+            let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
+            let flag = (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
+            ax = _mm512_mask_sub_epi64(ax, m, ax, rx);
+            ay = _mm512_mask_add_epi64(ay, m, ay, ry);
+            bad |= flag & m;
+            k += 8;
+        }
+        if bad != 0 {
+            return None;
+        }
+        Some((_mm512_reduce_add_epi64(ax), _mm512_reduce_add_epi64(ay)))
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::imp::div_floor;
+    use std::arch::x86_64::*;
+
+    fn has_avx512() -> bool {
+        is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512cd")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512vl")
+    }
+
+    /// The vector division on one lane (the others hold copies).
+    fn div1(n: u64, d: u64) -> (u64, bool) {
+        // SAFETY: only called after has_avx512.
+        unsafe {
+            let (q, bad) = div_floor(_mm512_set1_epi64(n as i64), _mm512_set1_epi64(d as i64));
+            let mut out = [0u64; 8];
+            _mm512_storeu_si512(out.as_mut_ptr().cast(), q);
+            (out[0], bad & 1 != 0)
+        }
+    }
+
+    fn check(n: u64, d: u64) {
+        let (q, bad) = div1(n, d);
+        // The domain the kernel uses it on: 2 <= d < 2^60, quotients below 2^32.
+        let want = n / d;
+        if !(2..1 << 60).contains(&d) || want >= 1 << 32 {
+            return;
+        }
+        assert_eq!(bad, want > i32::MAX as u64, "n={n} d={d}: flag");
+        if !bad {
+            assert_eq!(q, want, "n={n} d={d}");
+        }
+    }
+
+    #[test]
+    fn division_is_exact_or_flagged() {
+        if !has_avx512() {
+            return;
+        }
+        // Splitmix64: a fixed, seedless sequence of test inputs.
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = s;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        for _ in 0..400_000 {
+            let d = (next() >> (next() % 64)).max(1);
+            // Quotients over the whole useful range, and remainders at both ends.
+            let q = next() >> (33 + next() % 31);
+            let r = match next() % 3 {
+                0 => 0,
+                1 => d - 1,
+                _ => next() % d,
+            };
+            if let Some(n) = q.checked_mul(d).and_then(|x| x.checked_add(r)) {
+                check(n, d);
+            }
+            check(next(), d);
+        }
+        for sh in 1..60 {
+            for d in [(1u64 << sh) - 1, 1 << sh, (1 << sh) + 1] {
+                for q in [0u64, 1, 2, (1 << 31) - 1, 1 << 31, u32::MAX as u64] {
+                    for r in [0, d / 2, d - 1] {
+                        if let Some(n) = q.checked_mul(d).and_then(|x| x.checked_add(r)) {
+                            check(n, d);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The kernel against the scalar rules at random points, with vortices strong and
+    /// close enough to saturate now and then (the fallback must give the scalar bits and
+    /// count the saturations), every count of vortices modulo 8, and each `skip`.
+    #[test]
+    fn kernel_equals_scalar_rules() {
+        use crate::field::FieldView;
+        use crate::num::{sat, Real, I16F16, I24F8};
+        use crate::rng::Stream;
+        use crate::state::{NewVortex, Phase, Vortices};
+        fn run<N: Real>() {
+            let mut rng = Stream::new(7, 3);
+            let mut fallbacks = 0;
+            for nv in 0..20usize {
+                let mut vs = Vortices::<N>::new();
+                for i in 0..nv {
+                    let strong = i % 5 == 0;
+                    let vmax = if strong {
+                        N::MAX.mul_ratio(9, 10)
+                    } else {
+                        N::ONE
+                    };
+                    vs.push(
+                        i as u64,
+                        NewVortex {
+                            x: rng.range(N::ZERO, N::from_int(4)),
+                            y: rng.range(N::ZERO, N::from_int(4)),
+                            radius: rng.range(N::ratio(1, 50), N::ONE),
+                            v_r: rng.range(N::ZERO, vmax),
+                            v_max: vmax,
+                            sign: rng.sign(),
+                            phase: Phase::Fixed,
+                            growth_steps: 1,
+                            decay_step: N::ZERO,
+                            death_speed: N::ZERO,
+                        },
+                    );
+                }
+                let mut view = FieldView::new();
+                view.build(&vs);
+                for _ in 0..300 {
+                    let far = N::from_int(if rng.sign() > 0 { 5 } else { 40 });
+                    let (px, py) = (rng.range(N::ZERO.sub(far), far), rng.range(N::ZERO, far));
+                    for skip in [None, Some(nv / 2), Some(nv.saturating_sub(1))] {
+                        let (want, s_want) = sat::measure(|| view.scalar_velocity_at(px, py, skip));
+                        let (got, s_got) = sat::measure(|| view.velocity_at(px, py, skip));
+                        assert_eq!(got, want, "{} px={px:?} py={py:?} skip={skip:?}", N::NAME);
+                        assert_eq!(s_got, s_want);
+                        if s_want > 0 {
+                            fallbacks += 1;
+                        }
+                    }
+                }
+            }
+            // The strong vortices must have made the fallback run.
+            assert!(fallbacks > 0, "{}: no saturating case", N::NAME);
+        }
+        if !has_avx512() || !crate::num::vector::avx512() {
+            return;
+        }
+        run::<I16F16>();
+        run::<I24F8>();
+    }
+
+    #[test]
+    fn recip_seed_is_from_below() {
+        for (i, &t) in super::RECIP_SEED.iter().enumerate() {
+            // The largest e of the cell: 2^30 + (i + 1) 2^25.
+            let e = (1i128 << 30) + ((i as i128 + 1) << 25);
+            assert!((t as i128) * e <= 1i128 << 61);
+            assert!((t as i128 + 1) * e > 1i128 << 61);
+        }
+    }
+}
