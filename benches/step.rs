@@ -8,7 +8,7 @@
 //!   steps (criterion's `iter_custom` with the engine's own per-pass clock), so each pass is
 //!   timed on the state it really sees; `pass_board_I16F16/*` and `pass_pot_moving_I16F16/*`
 //!   add the fire and moving-body passes (no shipped scene has scripted vortices, whose pass
-//!   is a few pushes at their start steps).
+//!   is a few pushes at their start steps); `pass_100k_I16F16/*` the speed scene's passes.
 //!
 //! `cargo bench --bench step`; figures and how to keep a baseline in benches/README.md.
 
@@ -103,6 +103,16 @@ fn passes_fire(c: &mut Criterion) {
     bench_passes(c, "pot_moving", || warmed::<I16F16>("pot_moving", 100), 300);
 }
 
+/// The passes of the speed scene at its steady state (about 10^5 particles).
+fn passes_100k(c: &mut Criterion) {
+    bench_passes(
+        c,
+        "100k",
+        || warmed::<I16F16>("campfire_100k", 200),
+        u64::MAX / 2,
+    );
+}
+
 fn step_100k(c: &mut Criterion) {
     // I32F32 is left out here: its warm-up alone takes minutes (see benches/README.md).
     bench_step(c, "step_100k", warmed::<I16F16>("campfire_100k", 200), 15);
@@ -116,5 +126,12 @@ fn step_100k(c: &mut Criterion) {
     bench_step(c, "step_100k_grid20", g, 15);
 }
 
-criterion_group!(benches, step_10k, passes_10k, passes_fire, step_100k);
+criterion_group!(
+    benches,
+    step_10k,
+    passes_10k,
+    passes_fire,
+    passes_100k,
+    step_100k
+);
 criterion_main!(benches);

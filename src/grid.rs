@@ -2,6 +2,8 @@
 //! the longest interaction range, so every pair within range lies in adjacent cells.
 //!
 //! Queries visit the 3x3 block of cells around a point; the caller still tests the distance.
+//! Within a cell the points are sorted by x (then index), so a run of cells of one row is
+//! sorted by x too: the neighbour sums cut each run to the points within a cell's width in x.
 //! Because the neighbour sums accumulate exactly (wide integers, see `num`), the order in
 //! which the grid visits neighbours cannot change the result: it equals the brute-force sum
 //! bit for bit (tested). Cell coordinates are clamped to the grid, which keeps adjacency
@@ -15,6 +17,10 @@ const MAX_CELLS: i64 = 1 << 22;
 #[derive(Clone, Debug, Default)]
 pub struct Grid<N: Real> {
     inv_cell: Option<N>,
+    /// The cells' side (configured).
+    cell: N,
+    /// Whether the last build clamped a point into an edge cell (a point off the grid).
+    clamped: bool,
     nx: i64,
     ny: i64,
     /// start[c]..start[c+1] indexes `order` for cell c.
@@ -28,6 +34,8 @@ impl<N: Real> Grid<N> {
     pub fn new() -> Self {
         Grid {
             inv_cell: None,
+            cell: N::ZERO,
+            clamped: false,
             nx: 0,
             ny: 0,
             start: Vec::new(),
@@ -54,6 +62,7 @@ impl<N: Real> Grid<N> {
             cell = cell.mul(N::from_int(2));
         }
         self.inv_cell = Some(N::ONE.div(cell));
+        self.cell = cell;
     }
 
     #[inline]
@@ -68,8 +77,13 @@ impl<N: Real> Grid<N> {
         self.start.clear();
         self.start.resize(cells + 1, 0);
         self.cell_of.clear();
+        let inv = self.inv_cell.unwrap_or(N::ZERO);
+        self.clamped = false;
         for i in 0..xs.len() {
-            let c = self.coord(ys[i], self.ny) * self.nx + self.coord(xs[i], self.nx);
+            let (gx, gy) = (xs[i].mul(inv).floor_i64(), ys[i].mul(inv).floor_i64());
+            self.clamped |= gx < 0 || gx >= self.nx || gy < 0 || gy >= self.ny;
+            // As `coord` does, from the same single product (which counts its saturation).
+            let c = gy.clamp(0, self.ny - 1) * self.nx + gx.clamp(0, self.nx - 1);
             self.cell_of.push(c as u32);
             self.start[c as usize + 1] += 1;
         }
@@ -86,6 +100,29 @@ impl<N: Real> Grid<N> {
             self.order[*k as usize] = i as u32;
             *k += 1;
         }
+        // Each cell by x, ties by index: a total order, so the result is deterministic.
+        for c in 0..cells {
+            let run = &mut self.order[self.start[c] as usize..self.start[c + 1] as usize];
+            if run.len() > 1 {
+                run.sort_unstable_by(|&a, &b| {
+                    let (xa, xb) = (xs[a as usize], xs[b as usize]);
+                    xa.partial_cmp(&xb)
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                        .then(a.cmp(&b))
+                });
+            }
+        }
+    }
+
+    /// Whether every point of the last build lay on the grid (none clamped): then points of
+    /// adjacent cells are less than two cells apart in x and in y.
+    pub fn all_on_grid(&self) -> bool {
+        !self.clamped
+    }
+
+    /// The cells' side: at least the interaction range (see `configure`).
+    pub fn cell_size(&self) -> N {
+        self.cell
     }
 
     /// The cell of the point at cell-order position `p`.
@@ -154,5 +191,45 @@ impl<N: Real> Grid<N> {
             let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
             f(self.start[c0] as usize, self.start[c1 + 1] as usize);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::I16F16;
+    use crate::rng::Stream;
+
+    /// Every run of cells of a row is sorted by x (ties by index): what the neighbour sums'
+    /// cut of the runs relies on. Points off the grid are clamped and flagged.
+    #[test]
+    fn rows_are_sorted_by_x() {
+        type N = I16F16;
+        let mut rng = Stream::new(3, 9);
+        let four = N::from_int(4);
+        let mut xs: Vec<N> = (0..3000).map(|_| rng.range(N::ZERO, four)).collect();
+        let ys: Vec<N> = (0..3000).map(|_| rng.range(N::ZERO, four)).collect();
+        // Some equal x, to exercise the tie-break.
+        for i in (0..3000).step_by(50) {
+            xs[i] = xs[0];
+        }
+        let mut g = Grid::<N>::new();
+        g.configure(N::ratio(3, 10), four, four);
+        g.build(&xs, &ys);
+        assert!(g.all_on_grid());
+        let order = g.order();
+        for row in 0..g.ny as usize {
+            let (a, b) = (
+                g.start[row * g.nx as usize] as usize,
+                g.start[(row + 1) * g.nx as usize] as usize,
+            );
+            for w in order[a..b].windows(2) {
+                let (p, q) = (w[0] as usize, w[1] as usize);
+                assert!(xs[p] < xs[q] || (xs[p] == xs[q] && p < q), "row {row}");
+            }
+        }
+        xs[7] = N::from_int(-1);
+        g.build(&xs, &ys);
+        assert!(!g.all_on_grid());
     }
 }

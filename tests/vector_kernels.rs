@@ -1,15 +1,21 @@
 //! The AVX-512 kernels change no bit: every experiment, in each 32-bit format, hashes the
 //! same with them on and off (the golden hashes are checked with whichever path the machine
-//! takes; this file checks the other). The switch is process-wide, so this file holds one
-//! test and runs it alone in its own binary.
+//! takes; this file checks the other), and the neighbour sums equal the brute-force ones,
+//! saturations included, on states made to saturate. The switch is process-wide: the tests
+//! of this file take a lock, and no other test binary touches it.
 
 mod common;
 use common::*;
-use kaen::num::{vector, Numeric};
+use kaen::num::{sat, vector, Numeric, Real, I16F16};
+use kaen::particle::interaction::{grid_sums, neighbour_sums, AllPairs, Sorted, Sums, Wanted};
 use kaen::run::hash_only;
+use std::sync::Mutex;
+
+static SWITCH: Mutex<()> = Mutex::new(());
 
 #[test]
 fn vector_kernels_change_no_bit() {
+    let _lock = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
     if !vector::avx512() {
         eprintln!("no AVX-512 on this machine: only the scalar path exists");
         return;
@@ -43,4 +49,70 @@ fn vector_kernels_change_no_bit() {
             }
         }
     }
+}
+
+/// The neighbour sums by the grid, with the kernels on and off, against all pairs: on a
+/// burning campfire, then with particles moved off the grid (clamped into the bottom row, where
+/// far pairs saturate s and the cut of the runs is off) and with temperatures that saturate
+/// the heat sums. Sums and saturation counts must agree.
+#[test]
+fn neighbour_sums_equal_brute_force_with_saturations() {
+    let _lock = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    let mut e = engine::<I16F16>(&experiment("campfire"));
+    for _ in 0..60 {
+        e.step();
+    }
+    let want = Wanted {
+        heat: true,
+        force: true,
+    };
+    let mut saturating_cases = 0;
+    for case in 0..3 {
+        let mut ps = e.world.particles.clone();
+        let n = ps.len();
+        assert!(n > 500);
+        if case >= 1 {
+            // Off the grid below, and on its bottom row: the same cells, 25 units apart.
+            for i in (0..n).step_by(37) {
+                ps.y[i] = I16F16::from_int(-25).add(I16F16::ratio(i as i64, 1000));
+            }
+            for i in (5..n).step_by(41) {
+                ps.y[i] = I16F16::ratio(1, 100);
+            }
+        }
+        if case == 2 {
+            for i in (0..n).step_by(3) {
+                ps.temp[i] = I16F16::MAX.mul_ratio(1, 2);
+            }
+        }
+        // Sums: all pairs. Saturations: the scalar grid's (all pairs saturate on others).
+        let mut reference = Sums::new();
+        neighbour_sums(&ps, &AllPairs(n), &e.params.p, want, &mut reference);
+        let mut grid = kaen::grid::Grid::new();
+        let p = &e.params;
+        grid.configure(Real::max(p.p.d, p.p.d1), p.width, p.height);
+        grid.build(&ps.x, &ps.y);
+        let mut counts = Vec::new();
+        for on in [false, true] {
+            vector::set_enabled(on);
+            let mut sorted = Sorted::new();
+            let mut got = Sums::new();
+            let (worker, here) =
+                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, &mut sorted, &mut got));
+            assert_eq!(got.heat, reference.heat, "case {case}, vectors {on}");
+            assert_eq!(got.fx, reference.fx, "case {case}, vectors {on}");
+            assert_eq!(got.fy, reference.fy, "case {case}, vectors {on}");
+            counts.push(worker + here);
+        }
+        assert_eq!(counts[0], counts[1], "case {case}: saturations");
+        let want_sats = counts[0];
+        vector::set_enabled(true);
+        if want_sats > 0 {
+            saturating_cases += 1;
+        }
+    }
+    assert!(
+        saturating_cases >= 2,
+        "the off-grid and hot cases must saturate"
+    );
 }

@@ -112,7 +112,7 @@ impl<N: Real> FieldView<N> {
         if self.cutoff {
             return None;
         }
-        if self.wide.len() != self.x.len() {
+        if self.wide.is_empty() || self.wide.len() != self.x.len() {
             return None;
         }
         let (ax, ay) = rankine_avx512::sum(&self.wide, px.to_raw32(), py.to_raw32(), skip)?;

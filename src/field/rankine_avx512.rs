@@ -12,7 +12,7 @@
 //! which counts the saturation. So the sums are the scalar ones, bit for bit.
 
 /// The vortex constants of a [`super::FieldView`] widened to the kernel's i64 lanes, with
-/// `|Γ| 2^2F` (the tail's numerator) precomputed.
+/// `|Γ|` (the tail's numerator over 2^2F) precomputed.
 #[derive(Clone, Debug, Default)]
 pub struct Wide {
     x: Vec<i64>,
@@ -20,7 +20,7 @@ pub struct Wide {
     r2: Vec<i64>,
     omega: Vec<i64>,
     gamma: Vec<i64>,
-    num: Vec<i64>,
+    gabs: Vec<i64>,
     frac: u32,
     /// Every centre lies within `bound(frac)` (see [`sum`]); else the kernel is not used.
     in_bounds: bool,
@@ -45,11 +45,8 @@ impl Wide {
         wide(&mut self.r2, r2);
         wide(&mut self.omega, om);
         wide(&mut self.gamma, ga);
-        self.num.clear();
-        self.num.extend(
-            ga.iter()
-                .map(|&g| ((g as i64).unsigned_abs() << (2 * frac)) as i64),
-        );
+        self.gabs.clear();
+        self.gabs.extend(ga.iter().map(|&g| (g as i64).abs()));
         self.frac = frac;
         let b = bound(frac);
         self.in_bounds = frac <= 17 && x.iter().chain(y).all(|&c| (c as i64).abs() < b);
@@ -62,6 +59,10 @@ impl Wide {
 
     pub fn len(&self) -> usize {
         self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
     }
 }
 
@@ -101,27 +102,13 @@ pub(crate) mod imp {
     use super::{Wide, RECIP_SEED};
     use std::arch::x86_64::*;
 
-    /// a * b for a < 2^32 and any b, modulo 2^64, from two 32x32 products (shorter latency
-    /// than vpmullq).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn mul_lo(a: __m512i, b: __m512i) -> __m512i {
-        let lo = _mm512_mul_epu32(a, b);
-        let hi = _mm512_mul_epu32(a, _mm512_srli_epi64::<32>(b));
-        _mm512_add_epi64(lo, _mm512_slli_epi64::<32>(hi))
-    }
-
-    /// floor(n / d) in each lane, for 2 <= d < 2^60 and quotients below 2^32, and the lanes
-    /// whose quotient reaches 2^31 (the caller's saturation, left to the scalar rules).
-    ///
-    /// With lz leading zeros, d' = floor(d 2^(lz-33)) is in [2^30, 2^31) and e = d' + 1
-    /// exceeds d 2^(lz-33); v <= 2^61/e from a 32-entry table and two Newton steps, each of
-    /// which stays below (x(2 - ex) <= 1/e) with floored products, to about 2^-20. Then
-    /// q = floor(n v / 2^(94-lz)) <= n/d is short by less than 2^11, the remainder's own
-    /// estimate adds all of that but at most one, and a last comparison adds that one.
+    /// The reciprocal of d from below, and d's leading zeros: with lz leading zeros,
+    /// d' = floor(d 2^(lz-33)) is in [2^30, 2^31) and e = d' + 1 exceeds d 2^(lz-33);
+    /// v <= 2^61/e from a 32-entry table and two Newton steps, each of which stays below
+    /// (x(2 - ex) <= 1/e) with floored products, to about 2^-20. So n v / 2^(94-lz) <= n/d.
     #[inline]
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(crate) fn div_floor(n: __m512i, d: __m512i) -> (__m512i, __mmask8) {
+    fn recip(d: __m512i) -> (__m512i, __m512i) {
         let lz = _mm512_lzcnt_epi64(d);
         let dn = _mm512_srli_epi64::<33>(_mm512_sllv_epi64(d, lz));
         let e = _mm512_add_epi64(dn, _mm512_set1_epi64(1));
@@ -141,22 +128,63 @@ pub(crate) mod imp {
             let c = _mm512_mul_epu32(v, _mm512_srli_epi64::<30>(err));
             v = _mm512_add_epi64(v, _mm512_srli_epi64::<31>(c));
         }
+        (v, lz)
+    }
+
+    /// floor(x v / 2^(94 - lz)) for a 64-bit x, from two 32x32 products (`sh` = 62 - lz).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn est(x: __m512i, v: __m512i, sh: __m512i) -> __m512i {
+        let a = _mm512_mul_epu32(_mm512_srli_epi64::<32>(x), v);
+        let b = _mm512_mul_epu32(x, v);
+        _mm512_srlv_epi64(_mm512_add_epi64(a, _mm512_srli_epi64::<32>(b)), sh)
+    }
+
+    /// floor(n / d) from an estimate q <= n/d short by less than 2^11 (with `recip`'s v and
+    /// lz), and the lanes whose quotient reaches 2^31 (the caller's saturation, left to the
+    /// scalar rules). The remainder's own estimate adds all that is missing but at most one,
+    /// and a last comparison adds that one. q d is formed from 32x32 products (q < 2^32).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn finish(n: __m512i, d: __m512i, q: __m512i, v: __m512i, lz: __m512i) -> (__m512i, __mmask8) {
         let sh = _mm512_sub_epi64(_mm512_set1_epi64(62), lz);
-        // floor(x v / 2^(94 - lz)) for a 64-bit x, from two 32x32 products.
-        let est = |x: __m512i| {
-            let a = _mm512_mul_epu32(_mm512_srli_epi64::<32>(x), v);
-            let b = _mm512_mul_epu32(x, v);
-            _mm512_srlv_epi64(_mm512_add_epi64(a, _mm512_srli_epi64::<32>(b)), sh)
+        let dh = _mm512_srli_epi64::<32>(d);
+        let times_d = |q: __m512i| {
+            let lo = _mm512_mul_epu32(q, d);
+            _mm512_add_epi64(lo, _mm512_slli_epi64::<32>(_mm512_mul_epu32(q, dh)))
         };
-        let mut q = est(n);
-        let mut r = _mm512_sub_epi64(n, mul_lo(q, d));
-        let dq = est(r);
-        q = _mm512_add_epi64(q, dq);
-        r = _mm512_sub_epi64(r, mul_lo(dq, d));
+        let r = _mm512_sub_epi64(n, times_d(q));
+        let dq = est(r, v, sh);
+        let q = _mm512_add_epi64(q, dq);
+        let r = _mm512_sub_epi64(r, times_d(dq));
         let more = _mm512_cmpge_epu64_mask(r, d);
-        q = _mm512_mask_add_epi64(q, more, q, _mm512_set1_epi64(1));
+        let q = _mm512_mask_add_epi64(q, more, q, _mm512_set1_epi64(1));
         let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
         (q, big)
+    }
+
+    /// floor(n / d) in each lane, for 2 <= d < 2^60 and quotients below 2^32, with the
+    /// lanes whose quotient reaches 2^31 (see `finish`): the general form, tested.
+    #[cfg(test)]
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn div_floor(n: __m512i, d: __m512i) -> (__m512i, __mmask8) {
+        let (v, lz) = recip(d);
+        let q = est(n, v, _mm512_sub_epi64(_mm512_set1_epi64(62), lz));
+        finish(n, d, q, v, lz)
+    }
+
+    /// The tail's floor((g 2^2F + floor(d/2)) / d) for g <= 2^31, F <= 17: as `div_floor`,
+    /// with the first estimate g v / 2^(94-2F-lz), one 32x32 product (it leaves out d/2, so
+    /// it stays below).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn tail_quotient(g: __m512i, two_f: __m512i, d: __m512i) -> (__m512i, __mmask8) {
+        let n = _mm512_add_epi64(_mm512_sllv_epi64(g, two_f), _mm512_srli_epi64::<1>(d));
+        let (v, lz) = recip(d);
+        let sh = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(94), two_f), lz);
+        let q = _mm512_srlv_epi64(_mm512_mul_epu32(g, v), sh);
+        finish(n, d, q, v, lz)
     }
 
     /// `round_shr` of the scalar code: (p + half - [p < 0]) >> f, arithmetic.
@@ -177,11 +205,12 @@ pub(crate) mod imp {
                 && w.r2.len() == n
                 && w.omega.len() == n
                 && w.gamma.len() == n
-                && w.num.len() == n
+                && w.gabs.len() == n
         );
         let pxv = _mm512_set1_epi64(px as i64);
         let pyv = _mm512_set1_epi64(py as i64);
         let f = _mm512_set1_epi64(w.frac as i64);
+        let two_f = _mm512_set1_epi64(2 * w.frac as i64);
         let half = _mm512_set1_epi64(1 << (w.frac - 1));
         let max = _mm512_set1_epi64(i32::MAX as i64);
         let zero = _mm512_setzero_si512();
@@ -211,8 +240,7 @@ pub(crate) mod imp {
             let inside = _mm512_cmple_epi64_mask(r2, ld(&w.r2));
             // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(2F-1) there.
             let n2 = _mm512_add_epi64(dx2, dy2);
-            let num = _mm512_add_epi64(ld(&w.num), _mm512_srli_epi64::<1>(n2));
-            let (q, big) = div_floor(num, n2);
+            let (q, big) = tail_quotient(ld(&w.gabs), two_f, n2);
             let gneg = _mm512_cmplt_epi64_mask(ld(&w.gamma), zero);
             let kt = _mm512_mask_sub_epi64(q, gneg, zero, q);
             let c = _mm512_mask_blend_epi64(inside, kt, ld(&w.omega));
@@ -371,6 +399,62 @@ mod tests {
         }
         run::<I16F16>();
         run::<I24F8>();
+    }
+
+    /// The kernel's form of the tail quotient, floor((g 2^2F + floor(d/2)) / d), against the
+    /// hardware division over the inputs the kernel gives it: g up to 2^31, d from 2^(2F-1)
+    /// (just outside a core) to 2^(2F+13) (the coordinate bound).
+    #[test]
+    fn tail_quotient_is_exact_or_flagged() {
+        if !has_avx512() {
+            return;
+        }
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for frac in [8u32, 16] {
+            let (d_lo, d_hi) = (1u64 << (2 * frac - 1), (1u64 << (2 * frac + 13)) - 1);
+            let edges = [0u64, 1, (1 << 31) - 1, 1 << 31]
+                .into_iter()
+                .flat_map(|g| [d_lo, d_lo + 1, d_hi].map(|d| (g, d)));
+            let random: Vec<(u64, u64)> = (0..300_000)
+                .map(|_| {
+                    let g = (next() >> (32 + next() % 33)).min(1 << 31);
+                    let span = 15 + (next() % 15) as u32;
+                    (g, (d_lo + (next() >> (64 - span))).min(d_hi))
+                })
+                .collect();
+            for (g, d) in edges.chain(random) {
+                let n = (g << (2 * frac)) + d / 2;
+                let want = n / d;
+                // SAFETY: after has_avx512.
+                let (q, bad) = unsafe {
+                    let (q, bad) = super::imp::tail_quotient(
+                        _mm512_set1_epi64(g as i64),
+                        _mm512_set1_epi64(2 * frac as i64),
+                        _mm512_set1_epi64(d as i64),
+                    );
+                    let mut out = [0u64; 8];
+                    _mm512_storeu_si512(out.as_mut_ptr().cast(), q);
+                    (out[0], bad & 1 != 0)
+                };
+                if want >= 1 << 32 {
+                    assert!(
+                        bad,
+                        "g={g} d={d} F={frac}: a quotient of 2^32 or more must be flagged"
+                    );
+                    continue;
+                }
+                assert_eq!(bad, want > i32::MAX as u64, "g={g} d={d} F={frac}");
+                if !bad {
+                    assert_eq!(q, want, "g={g} d={d} F={frac}");
+                }
+            }
+        }
     }
 
     #[test]

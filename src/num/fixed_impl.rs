@@ -30,7 +30,7 @@ macro_rules! round_shr {
 }
 
 macro_rules! impl_fixed {
-    ($T:ty, $name:literal, $R:ty, $W:ty, $U:ty, $F:expr, fast_exp = $fast:expr, narrow = $narrow:expr) => {
+    ($T:ty, $name:literal, $R:ty, $W:ty, $U:ty, $F:expr, fast_exp = $fast:expr, narrow = $narrow:expr, acc64 = $acc64:ident) => {
         impl Real for $T {
             const NAME: &'static str = $name;
             const ZERO: Self = <$T>::from_bits(0);
@@ -130,6 +130,11 @@ macro_rules! impl_fixed {
                 let d = den as i128;
                 let q = (n.abs() + d / 2) / d;
                 sat_from_i128(if n < 0 { -q } else { q })
+            }
+
+            #[inline]
+            fn gap_exceeds(self, other: Self, w: Self) -> bool {
+                (other.to_bits() as $W) - (self.to_bits() as $W) > w.to_bits() as $W
             }
 
             #[inline]
@@ -300,6 +305,17 @@ macro_rules! impl_fixed {
             }
 
             #[inline]
+            fn acc_raw_mut(s: &mut [$W]) -> Option<&mut [i64]> {
+                $acc64(s)
+            }
+
+            #[inline]
+            fn acc_from_raw(v: i64) -> $W {
+                assert!($narrow);
+                v as $W
+            }
+
+            #[inline]
             fn from_raw_sum(acc: i64) -> Self {
                 assert!($narrow);
                 sat_from_wide(acc as $W)
@@ -315,6 +331,19 @@ macro_rules! impl_fixed {
             }
         }
     };
+}
+
+/// The i64 accumulators of the 32-bit formats, as themselves.
+#[inline]
+fn acc_is_i64(s: &mut [i64]) -> Option<&mut [i64]> {
+    Some(s)
+}
+
+/// The i128 accumulators of the 64-bit formats: not the vector kernels' i64.
+#[inline]
+fn acc_not_i64(s: &mut [i128]) -> Option<&mut [i64]> {
+    let _ = s;
+    None
 }
 
 /// Saturating narrowing from a wide intermediate, counted. Saturation is symmetric: to MAX
@@ -369,7 +398,8 @@ mod i16f16 {
         u64,
         16,
         fast_exp = true,
-        narrow = true
+        narrow = true,
+        acc64 = acc_is_i64
     );
 }
 mod i32f32 {
@@ -383,7 +413,8 @@ mod i32f32 {
         u128,
         32,
         fast_exp = false,
-        narrow = false
+        narrow = false,
+        acc64 = acc_not_i64
     );
 }
 mod i24f8 {
@@ -397,7 +428,8 @@ mod i24f8 {
         u64,
         8,
         fast_exp = true,
-        narrow = true
+        narrow = true,
+        acc64 = acc_is_i64
     );
 }
 mod i48f16 {
@@ -411,6 +443,7 @@ mod i48f16 {
         u128,
         16,
         fast_exp = true,
-        narrow = false
+        narrow = false,
+        acc64 = acc_not_i64
     );
 }

@@ -74,6 +74,11 @@ impl Real for f64 {
     fn mul_ratio(self, num: i64, den: i64) -> Self {
         clamp(self * num as f64 / den as f64)
     }
+    #[inline]
+    fn gap_exceeds(self, other: Self, w: Self) -> bool {
+        other - self > w
+    }
+
     fn floor_i64(self) -> i64 {
         self.floor() as i64
     }

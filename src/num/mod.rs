@@ -89,6 +89,11 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
         self == Self::ZERO
     }
 
+    /// Whether `other - self > w`, decided without rounding or saturating (fixed formats)
+    /// or in f64 (the reference; the caller allows for its rounding). Not a rule of the
+    /// simulation: it only decides which pairs are looked at.
+    fn gap_exceeds(self, other: Self, w: Self) -> bool;
+
     /// floor(self) as an integer (saturating to the i64 range).
     fn floor_i64(self) -> i64;
     /// Square root of a non-negative value (0 for negative input), rounded to nearest.
@@ -141,6 +146,18 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     /// (32-bit formats, whose `Acc` is i64).
     fn from_raw_sum(acc: i64) -> Self {
         let _ = acc;
+        unreachable!("{} is not a 32-bit format", Self::NAME)
+    }
+
+    /// For the 32-bit formats (whose `Acc` is i64): accumulators as the raw i64 sums the
+    /// vector kernels add into; `None` for the others.
+    fn acc_raw_mut(s: &mut [Self::Acc]) -> Option<&mut [i64]> {
+        let _ = s;
+        None
+    }
+    /// A raw i64 sum from a vector kernel as an accumulator (32-bit formats).
+    fn acc_from_raw(v: i64) -> Self::Acc {
+        let _ = v;
         unreachable!("{} is not a 32-bit format", Self::NAME)
     }
 

@@ -9,6 +9,7 @@
 
 use crate::grid::Grid;
 use crate::num::{sat, Real};
+use crate::particle::interaction_avx512 as avx512;
 use crate::particle::kernels::scaled_dist2;
 use crate::scene::params::ParticleP;
 use crate::state::Particles;
@@ -214,12 +215,37 @@ impl<N: Real> Sorted<N> {
     }
 }
 
-/// What one chunk of positions adds: sums for cell-order positions `from..from + acc.len()`
-/// (its own particles and the later neighbours its half blocks reach).
+/// What one chunk of positions adds: sums for cell-order positions `from..from + h.len()`
+/// (its own particles and the later neighbours its half blocks reach), one column per sum.
 #[derive(Clone, Debug)]
 struct Window<N: Real> {
     from: usize,
-    acc: Vec<[N::Acc; 3]>,
+    h: Vec<N::Acc>,
+    fx: Vec<N::Acc>,
+    fy: Vec<N::Acc>,
+    /// The chunk's own particles' sums over their half blocks, apart from the columns
+    /// (which the vector kernel reads and writes in whole blocks of eight).
+    own: Vec<[N::Acc; 3]>,
+}
+
+impl<N: Real> Window<N> {
+    /// Clears the window for positions from..from + len and `own` particles; the columns
+    /// are padded to whole blocks of eight.
+    fn reset(&mut self, from: usize, len: usize, own: usize) {
+        self.from = from;
+        for c in [&mut self.h, &mut self.fx, &mut self.fy] {
+            c.clear();
+            c.resize(len.next_multiple_of(8), N::ACC_ZERO);
+        }
+        self.own.clear();
+        self.own.resize(own, [N::ACC_ZERO; 3]);
+    }
+
+    fn add(&mut self, o: usize, sums: &PairSums<N>) {
+        self.h[o] = N::acc_merge(self.h[o], sums.h);
+        self.fx[o] = N::acc_merge(self.fx[o], sums.fx);
+        self.fy[o] = N::acc_merge(self.fy[o], sums.fy);
+    }
 }
 
 /// The terms of the pair (i, j) for both: into i's running sums and j's window entry.
@@ -230,7 +256,7 @@ fn both_ways<N: Real>(
     (xi, yi, ti): (N, N, N),
     (xj, yj, tj): (N, N, N),
     me: &mut PairSums<N>,
-    o: &mut [N::Acc; 3],
+    o: &mut PairSums<N>,
 ) {
     let (dx, dy) = (xj.sub(xi), yj.sub(yi));
     let (rx, ry) = (xi.sub(xj), yi.sub(yj));
@@ -251,9 +277,9 @@ fn both_ways<N: Real>(
         me.add(k, want, dx, dy, tj);
         other.add(k, want, rx, ry, ti);
     }
-    o[0] = N::acc_merge(o[0], other.h);
-    o[1] = N::acc_merge(o[1], other.fx);
-    o[2] = N::acc_merge(o[2], other.fy);
+    o.h = N::acc_merge(o.h, other.h);
+    o.fx = N::acc_merge(o.fx, other.fx);
+    o.fy = N::acc_merge(o.fy, other.fy);
 }
 
 /// The sums of every particle over the grid, equal bit for bit to [`neighbour_sums`] over the
@@ -287,10 +313,14 @@ pub fn grid_sums<N: Real>(
     if sorted.windows.len() < chunks {
         sorted.windows.resize_with(chunks, || Window {
             from: 0,
-            acc: Vec::new(),
+            h: Vec::new(),
+            fx: Vec::new(),
+            fy: Vec::new(),
+            own: Vec::new(),
         });
     }
-    let zero = [N::ACC_ZERO; 3];
+    let vector = vector_consts(k, want, xs, ys, ts);
+    let trim = trim_width(grid, k, want, xs, ys);
     let sats: u64 = sorted.windows[..chunks]
         .par_iter_mut()
         .enumerate()
@@ -299,35 +329,61 @@ pub fn grid_sums<N: Real>(
                 let a = c * CHUNK;
                 let b = (a + CHUNK).min(n);
                 let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
-                w.from = a;
-                w.acc.clear();
-                w.acc.resize(hi - a, zero);
+                w.reset(a, hi - a, b - a);
                 for i in a..b {
-                    let (xi, yi, ti) = (xs[i], ys[i], ts[i]);
+                    let pi = (xs[i], ys[i], ts[i]);
                     let mut me = PairSums::<N>::new();
                     let (own_end, above) = grid.half_block(grid.cell_at(i));
-                    for (lo, hi) in [(i + 1, own_end), above] {
-                        for j in lo..hi {
-                            let o = &mut w.acc[j - a];
-                            both_ways(k, want, (xi, yi, ti), (xs[j], ys[j], ts[j]), &mut me, o);
+                    let runs = match trim {
+                        None => [(i + 1, own_end), above],
+                        Some(wd) => cut_runs(xs, pi.0, wd, (i + 1, own_end), above),
+                    };
+                    for (lo, hi) in runs {
+                        let mut j = lo;
+                        while j < hi {
+                            // The vector kernel runs as far as it can; a group it hands back
+                            // (a saturating lane), and everything without it, is scalar.
+                            let end =
+                                match vector.as_ref().and_then(|v| vector_pairs(v, w, i, j, hi)) {
+                                    Some((sums, stop)) => {
+                                        me.h = N::acc_merge(me.h, N::acc_from_raw(sums[0]));
+                                        me.fx = N::acc_merge(me.fx, N::acc_from_raw(sums[1]));
+                                        me.fy = N::acc_merge(me.fy, N::acc_from_raw(sums[2]));
+                                        match stop {
+                                            None => break,
+                                            // The group of eight from s (from j on).
+                                            Some(s) => {
+                                                j = j.max(s);
+                                                (s + 8).min(hi)
+                                            }
+                                        }
+                                    }
+                                    None => hi,
+                                };
+                            for j in j..end {
+                                let mut o = PairSums::new();
+                                both_ways(k, want, pi, (xs[j], ys[j], ts[j]), &mut me, &mut o);
+                                w.add(j - a, &o);
+                            }
+                            j = end;
                         }
                     }
-                    let o = &mut w.acc[i - a];
-                    o[0] = N::acc_merge(o[0], me.h);
-                    o[1] = N::acc_merge(o[1], me.fx);
-                    o[2] = N::acc_merge(o[2], me.fy);
+                    w.own[i - a] = [me.h, me.fx, me.fy];
                 }
             })
             .1
         })
         .sum();
     sorted.total.clear();
-    sorted.total.resize(n, zero);
+    sorted.total.resize(n, [N::ACC_ZERO; 3]);
     for w in &sorted.windows[..chunks] {
-        for (t, o) in sorted.total[w.from..w.from + w.acc.len()]
-            .iter_mut()
-            .zip(&w.acc)
-        {
+        let end = (w.from + w.h.len()).min(n);
+        for (o, t) in sorted.total[w.from..end].iter_mut().enumerate() {
+            t[0] = N::acc_merge(t[0], w.h[o]);
+            t[1] = N::acc_merge(t[1], w.fx[o]);
+            t[2] = N::acc_merge(t[2], w.fy[o]);
+        }
+        for (t, o) in sorted.total[w.from..].iter_mut().zip(&w.own) {
             for q in 0..3 {
                 t[q] = N::acc_merge(t[q], o[q]);
             }
@@ -343,6 +399,99 @@ pub fn grid_sums<N: Real>(
         out.fy[i as usize] = N::acc_finish(t[2]);
     }
     sats
+}
+
+/// The width in x beyond which a candidate may be left out of a run, where that changes
+/// nothing: every such pair adds exact zeros (s and s1 >= 1 from a cell's width on, checked
+/// with a margin of 1/64 for the f64 reference's rounded offsets; the kernels depend on d²,
+/// monotonic in |dx|) and the scalar rules would count no saturation for it (no point is
+/// off the grid, so points of adjacent cells lie within two cells in x and y, where s and s1
+/// do not saturate, checked at three cells; the offsets cannot saturate either). `None`
+/// where that cannot be shown: then every candidate is visited.
+fn trim_width<N: Real>(
+    grid: &Grid<N>,
+    k: &ParticleP<N>,
+    want: Wanted,
+    xs: &[N],
+    ys: &[N],
+) -> Option<N> {
+    let w = grid.cell_size();
+    let lim = N::MAX.mul_ratio(1, 4);
+    let on = |c: &N| *c >= N::ZERO && *c <= lim;
+    if w <= N::ZERO || !grid.all_on_grid() || !xs.iter().chain(ys).all(on) {
+        return None;
+    }
+    // These probes are not rules of the simulation: their saturations are not counted.
+    let (ok, _) = sat::measure(|| {
+        let probe = w.sub(w.mul_ratio(1, 64));
+        let three = w.mul_ratio(3, 1);
+        let fine = |inv: N| {
+            scaled_dist2(probe, N::ZERO, inv) >= N::ONE && scaled_dist2(three, three, inv) < N::MAX
+        };
+        fine(k.inv_d2) && (!want.force || fine(k.inv_d1_2))
+    });
+    ok.then_some(w)
+}
+
+/// The runs of a half block cut to the candidates within `w` of x in x: the own run (the
+/// rest of the cell and the right cell, sorted by x from x on) up to x + w, the row above
+/// (three cells, sorted by x) from x - w to x + w.
+fn cut_runs<N: Real>(
+    xs: &[N],
+    x: N,
+    w: N,
+    (lo, own_end): (usize, usize),
+    (a0, a1): (usize, usize),
+) -> [(usize, usize); 2] {
+    let own_end = lo + xs[lo..own_end].partition_point(|&xj| !x.gap_exceeds(xj, w));
+    let a0 = a0 + xs[a0..a1].partition_point(|&xj| xj.gap_exceeds(x, w));
+    let a1 = a0 + xs[a0..a1].partition_point(|&xj| !x.gap_exceeds(xj, w));
+    [(lo, own_end), (a0, a1)]
+}
+
+/// The vector kernel's constants for this pass, where it applies (a 32-bit format with
+/// kernel tables, AVX-512, positions in its bounds).
+fn vector_consts<'a, N: Real>(
+    k: &'a ParticleP<N>,
+    want: Wanted,
+    xs: &'a [N],
+    ys: &'a [N],
+    ts: &'a [N],
+) -> Option<avx512::Consts<'a>> {
+    let (bits, bell, force) = k.tables.columns()?;
+    avx512::Consts::new(avx512::Raw {
+        frac: N::FRAC_BITS,
+        inv_d2: N::raw32(std::slice::from_ref(&k.inv_d2))?[0],
+        inv_d1_2: N::raw32(std::slice::from_ref(&k.inv_d1_2))?[0],
+        same_range: k.same_range,
+        heat: want.heat,
+        force: want.force,
+        table_bits: bits,
+        bell: N::raw32(bell)?,
+        force_t: N::raw32(force)?,
+        xs: N::raw32(xs)?,
+        ys: N::raw32(ys)?,
+        ts: N::raw32(ts)?,
+    })
+}
+
+/// The vector kernel on the pairs of i with j in lo..hi, into the window: i's raw sums and
+/// where it stopped (`None` if the window is not raw, which the 32-bit formats' is).
+fn vector_pairs<N: Real>(
+    v: &avx512::Consts,
+    w: &mut Window<N>,
+    i: usize,
+    lo: usize,
+    hi: usize,
+) -> Option<([i64; 3], Option<usize>)> {
+    let from = w.from;
+    let mut win = avx512::Win {
+        from,
+        h: N::acc_raw_mut(&mut w.h)?,
+        fx: N::acc_raw_mut(&mut w.fx)?,
+        fy: N::acc_raw_mut(&mut w.fy)?,
+    };
+    Some(v.pairs(i, lo, hi, &mut win))
 }
 
 /// The same sums over all pairs, O(N²): the reference the grid must match.

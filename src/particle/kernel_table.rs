@@ -98,6 +98,12 @@ impl<N: Real> KernelTables<N> {
         self.bell.is_empty() || self.bits == N::FRAC_BITS
     }
 
+    /// The table's bits and its bell and force columns (each with the zero cell last), or
+    /// `None` for per-pair kernels: what the vector neighbour kernel reads.
+    pub fn columns(&self) -> Option<(u32, &[N], &[N])> {
+        (!self.bell.is_empty()).then_some((self.bits, &self.bell[..], &self.force[..]))
+    }
+
     /// Cells per kernel over [0, 1) (0: direct).
     pub fn entries(&self) -> usize {
         self.bell.len().saturating_sub(1)

@@ -4,6 +4,7 @@
 pub mod death;
 pub mod emission;
 pub mod interaction;
+mod interaction_avx512;
 pub mod kernel_table;
 pub mod kernels;
 pub mod motion;
