@@ -50,6 +50,14 @@ fn field<N: Real>(c: &mut Criterion, p: usize, v: usize) {
             acc
         })
     });
+    // The particles' form: eight points at a time where the format has a vector kernel.
+    let (mut vx, mut vy) = (vec![N::ZERO; xs.len()], vec![N::ZERO; xs.len()]);
+    g.bench_with_input(BenchmarkId::new("block", N::NAME), &(), |b, _| {
+        b.iter(|| {
+            view.velocities(&xs, &ys, &mut vx, &mut vy);
+            vx[0].add(vy[vy.len() - 1])
+        })
+    });
     g.finish();
 }
 

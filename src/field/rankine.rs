@@ -129,6 +129,39 @@ impl<N: Real> FieldView<N> {
         self.scalar_velocity_at(px, py, skip)
     }
 
+    /// `velocity_at` of each point (xs[i], ys[i]) into (vx[i], vy[i]): eight points at a
+    /// time by the vector kernel where it applies, else one by one.
+    pub fn velocities(&self, xs: &[N], ys: &[N], vx: &mut [N], vy: &mut [N]) {
+        let n = xs.len();
+        assert!(ys.len() == n && vx.len() == n && vy.len() == n);
+        let mut i = 0;
+        if let (Some(rx), Some(ry)) = (N::raw32(xs), N::raw32(ys)) {
+            if !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len() {
+                while i + 8 <= n {
+                    let px: &[i32; 8] = rx[i..i + 8].try_into().expect("eight");
+                    let py: &[i32; 8] = ry[i..i + 8].try_into().expect("eight");
+                    match rankine_avx512::sum_block(&self.wide, px, py) {
+                        Some((ax, ay)) => {
+                            for l in 0..8 {
+                                vx[i + l] = N::from_raw_sum(ax[l]);
+                                vy[i + l] = N::from_raw_sum(ay[l]);
+                            }
+                        }
+                        None => {
+                            for l in i..i + 8 {
+                                (vx[l], vy[l]) = self.velocity_at(xs[l], ys[l], None);
+                            }
+                        }
+                    }
+                    i += 8;
+                }
+            }
+        }
+        for l in i..n {
+            (vx[l], vy[l]) = self.velocity_at(xs[l], ys[l], None);
+        }
+    }
+
     /// `velocity_at` by the scalar rules alone (what the vector kernel must equal).
     pub fn scalar_velocity_at(&self, px: N, py: N, skip: Option<usize>) -> (N, N) {
         let mut ax = N::ACC_ZERO;

@@ -1,11 +1,13 @@
-//! The Rankine sum of [`super::FieldView::velocity_at`] on eight vortices at a time
-//! (AVX-512), for the formats stored in 32 bits with F fractional bits.
+//! The Rankine sum of [`super::FieldView::velocity_at`] by AVX-512, for the formats stored
+//! in 32 bits with F fractional bits: eight vortices at a time for one point (`sum`, the
+//! vortex centres' velocities, which leave one vortex out), or eight points at a time
+//! against each vortex in turn (`sum_block`, the particles).
 //!
 //! Each lane follows the scalar rules on the raw bits exactly: offsets in i64, `r2` as the
 //! sum of the two rounded squares (compared with R²), the core's `omega` or the tail's
 //! `k = round(|Γ| 2^2F / (dx² + dy²))` signed by Γ, then `round(c dy)` and `round(c dx)`
 //! with ties away from zero, summed with wrapping i64 adds. Integer SIMD has no division,
-//! so `k` comes from a reciprocal (a 16-entry table and three Newton steps, always from
+//! so `k` comes from a reciprocal (a 32-entry table and two Newton steps, always from
 //! below) and two remainder corrections, which make it the exact quotient (tested against
 //! the hardware division). A lane where the scalar code would saturate, or where that
 //! division is not proven exact, marks the point: the caller then runs the scalar loop,
@@ -24,6 +26,29 @@ pub struct Wide {
     frac: u32,
     /// Every centre lies within `bound(frac)` (see [`sum`]); else the kernel is not used.
     in_bounds: bool,
+    /// The same vortices for `sum_block`, those turning with Γ >= 0 first.
+    by_sign: BySign,
+}
+
+/// Vortex constants for `sum_block`: magnitudes (the sign is applied to each group's sums,
+/// as `mul` is sign-symmetric) and the core test's bounds on dx² + dy² (raw, 2F fractional
+/// bits): `n2 <= inside` is in the core and `n2 >= outside` outside whatever the rounding of
+/// the squares (r2 lies in ((n2 + 2^F) / 2^F - 2, (n2 + 2^F) / 2^F]); between them the
+/// rounded r2 decides.
+#[derive(Clone, Debug, Default)]
+struct BySign {
+    x: Vec<i64>,
+    y: Vec<i64>,
+    r2: Vec<i64>,
+    inside: Vec<i64>,
+    outside: Vec<i64>,
+    omega: Vec<i64>,
+    gabs: Vec<i64>,
+    /// How many come first (Γ >= 0).
+    positive: usize,
+    /// Ω and Γ agree in sign for every vortex (always, as both are v_R's sign times the
+    /// rotation's); else `sum_block` is not used.
+    signs_agree: bool,
 }
 
 /// Coordinates below 2^(F+5) in magnitude (32 units) keep |dx| < 2^(F+6), so the offsets,
@@ -50,6 +75,36 @@ impl Wide {
         self.frac = frac;
         let b = bound(frac);
         self.in_bounds = frac <= 17 && x.iter().chain(y).all(|&c| (c as i64).abs() < b);
+        let bs = &mut self.by_sign;
+        for c in [
+            &mut bs.x,
+            &mut bs.y,
+            &mut bs.r2,
+            &mut bs.inside,
+            &mut bs.outside,
+            &mut bs.omega,
+            &mut bs.gabs,
+        ] {
+            c.clear();
+        }
+        bs.signs_agree = om
+            .iter()
+            .zip(ga)
+            .all(|(&o, &g)| (o as i64) * (g as i64) >= 0);
+        let negative = |k: usize| ga[k] < 0 || (ga[k] == 0 && om[k] < 0);
+        let order = (0..x.len()).filter(|&k| !negative(k));
+        bs.positive = order.clone().count();
+        let unit = 1i64 << frac;
+        for k in order.chain((0..x.len()).filter(|&k| negative(k))) {
+            let r2c = r2[k] as i64;
+            bs.x.push(x[k] as i64);
+            bs.y.push(y[k] as i64);
+            bs.r2.push(r2c);
+            bs.inside.push(r2c * unit - unit);
+            bs.outside.push((r2c + 1) * unit);
+            bs.omega.push((om[k] as i64).abs());
+            bs.gabs.push((ga[k] as i64).abs());
+        }
     }
 
     pub fn clear(&mut self) {
@@ -81,6 +136,24 @@ pub fn sum(w: &Wide, px: i32, py: i32, skip: Option<usize>) -> Option<(i64, i64)
         return unsafe { imp::sum(w, px, py, skip.unwrap_or(usize::MAX)) };
     }
     let _ = skip;
+    None
+}
+
+/// The wide sums (Σ vx, Σ vy) at each of eight points over every vortex, or `None` when the
+/// kernel does not apply (no AVX-512, a point or centre out of bounds) or a pair needs the
+/// scalar rules.
+#[inline]
+pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i64; 8])> {
+    let b = bound(w.frac);
+    let inside = |c: &i32| (*c as i64).abs() < b;
+    if !w.in_bounds || !w.by_sign.signs_agree || !px.iter().chain(py).all(inside) {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::num::vector::avx512() {
+        // SAFETY: the CPU has the features the function is compiled for (checked above).
+        return unsafe { imp::sum_block(w, px, py) };
+    }
     None
 }
 
@@ -259,6 +332,87 @@ pub(crate) mod imp {
         }
         Some((_mm512_reduce_add_epi64(ax), _mm512_reduce_add_epi64(ay)))
     }
+
+    /// See [`super::sum_block`] (whose checks this relies on).
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn sum_block(
+        w: &Wide,
+        px: &[i32; 8],
+        py: &[i32; 8],
+    ) -> Option<([i64; 8], [i64; 8])> {
+        let v = &w.by_sign;
+        let n = v.x.len();
+        assert!(
+            v.y.len() == n
+                && v.r2.len() == n
+                && v.inside.len() == n
+                && v.outside.len() == n
+                && v.omega.len() == n
+                && v.gabs.len() == n
+                && v.positive <= n
+        );
+        // SAFETY: 8 i32 from each array.
+        let (pxv, pyv) = unsafe {
+            (
+                _mm512_cvtepi32_epi64(_mm256_loadu_si256(px.as_ptr().cast())),
+                _mm512_cvtepi32_epi64(_mm256_loadu_si256(py.as_ptr().cast())),
+            )
+        };
+        let f = _mm512_set1_epi64(w.frac as i64);
+        let two_f = _mm512_set1_epi64(2 * w.frac as i64);
+        let half = _mm512_set1_epi64(1 << (w.frac - 1));
+        let max = _mm512_set1_epi64(i32::MAX as i64);
+        let zero = _mm512_setzero_si512();
+        let (mut ax, mut ay) = (zero, zero);
+        let mut bad: __mmask8 = 0;
+        for (range, negative) in [(0..v.positive, false), (v.positive..n, true)] {
+            // Σ round(|c| dy) and Σ round(|c| dx) over the group; its sign comes last.
+            let (mut sx, mut sy) = (zero, zero);
+            for k in range {
+                let dx = _mm512_sub_epi64(pxv, _mm512_set1_epi64(v.x[k]));
+                let dy = _mm512_sub_epi64(pyv, _mm512_set1_epi64(v.y[k]));
+                let dx2 = _mm512_mul_epi32(dx, dx);
+                let dy2 = _mm512_mul_epi32(dy, dy);
+                let n2 = _mm512_add_epi64(dx2, dy2);
+                let mut inside = _mm512_cmple_epi64_mask(n2, _mm512_set1_epi64(v.inside[k]));
+                let outside = _mm512_cmpge_epi64_mask(n2, _mm512_set1_epi64(v.outside[k]));
+                if inside | outside != 0xff {
+                    // A point near the core's edge: the rounded r2 decides.
+                    let r2 = _mm512_add_epi64(
+                        _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
+                        _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
+                    );
+                    inside = _mm512_cmple_epi64_mask(r2, _mm512_set1_epi64(v.r2[k]));
+                }
+                let (q, big) = tail_quotient(_mm512_set1_epi64(v.gabs[k]), two_f, n2);
+                let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
+                let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
+                let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
+                let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
+                bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
+                sx = _mm512_add_epi64(sx, rx);
+                sy = _mm512_add_epi64(sy, ry);
+            }
+            // vx = -round(c dy), vy = round(c dx), c = ±|c|.
+            if negative {
+                ax = _mm512_add_epi64(ax, sx);
+                ay = _mm512_sub_epi64(ay, sy);
+            } else {
+                ax = _mm512_sub_epi64(ax, sx);
+                ay = _mm512_add_epi64(ay, sy);
+            }
+        }
+        if bad != 0 {
+            return None;
+        }
+        let (mut ox, mut oy) = ([0i64; 8], [0i64; 8]);
+        // SAFETY: 8 i64 into each array.
+        unsafe {
+            _mm512_storeu_si512(ox.as_mut_ptr().cast(), ax);
+            _mm512_storeu_si512(oy.as_mut_ptr().cast(), ay);
+        }
+        Some((ox, oy))
+    }
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -390,6 +544,29 @@ mod tests {
                         }
                     }
                 }
+                // The particles' form, eight points at a time (and a tail of three), with
+                // points near the centres and cores too (n2 between the core bounds).
+                let mut xs: Vec<N> = (0..67)
+                    .map(|_| rng.range(N::ZERO, N::from_int(4)))
+                    .collect();
+                let mut ys: Vec<N> = (0..67)
+                    .map(|_| rng.range(N::ZERO, N::from_int(4)))
+                    .collect();
+                for (k, i) in (0..nv).zip((0..67).step_by(3)) {
+                    let r = vs.radius[k];
+                    xs[i] = vs.x[k].add(r.mul_ratio(i as i64 % 5, 4));
+                    ys[i] = vs.y[k];
+                }
+                xs[66] = N::from_int(-40);
+                let (mut vx, mut vy) = (vec![N::ZERO; 67], vec![N::ZERO; 67]);
+                let (_, s_got) = sat::measure(|| view.velocities(&xs, &ys, &mut vx, &mut vy));
+                let mut s_want = 0;
+                for i in 0..67 {
+                    let (want, s) = sat::measure(|| view.scalar_velocity_at(xs[i], ys[i], None));
+                    assert_eq!((vx[i], vy[i]), want, "{} block point {i}", N::NAME);
+                    s_want += s;
+                }
+                assert_eq!(s_got, s_want, "{}", N::NAME);
             }
             // The strong vortices must have made the fallback run.
             assert!(fallbacks > 0, "{}: no saturating case", N::NAME);

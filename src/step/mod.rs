@@ -221,14 +221,19 @@ impl<N: Real> Engine<N> {
                 .enumerate()
                 .map(|(c, (fx, fy))| {
                     sat::measure(|| {
+                        let a = c * interaction::CHUNK;
+                        let (xs, ys) = (&ps.x[a..a + fx.len()], &ps.y[a..a + fx.len()]);
+                        match sampled {
+                            Some(sf) => {
+                                for o in 0..fx.len() {
+                                    (fx[o], fy[o]) = sf.at(xs[o], ys[o]);
+                                }
+                            }
+                            None => view.velocities(xs, ys, fx, fy),
+                        }
                         for o in 0..fx.len() {
-                            let i = c * interaction::CHUNK + o;
-                            let (vx, vy) = match sampled {
-                                Some(sf) => sf.at(ps.x[i], ps.y[i]),
-                                None => view.velocity_at(ps.x[i], ps.y[i], None),
-                            };
-                            fx[o] = vx.add(wind.0);
-                            fy[o] = vy.add(wind.1);
+                            fx[o] = fx[o].add(wind.0);
+                            fy[o] = fy[o].add(wind.1);
                         }
                     })
                     .1
