@@ -47,8 +47,31 @@ struct BySign {
     /// How many come first (Γ >= 0).
     positive: usize,
     /// Ω and Γ agree in sign for every vortex (always, as both are v_R's sign times the
-    /// rotation's); else `sum_block` is not used.
+    /// rotation's) and their magnitudes fit 31 bits; else `sum_block` is not used.
     signs_agree: bool,
+    /// No pair with a point within the bounds can saturate (see `cannot_saturate`): the
+    /// kernel then leaves out its saturation checks.
+    cannot_saturate: bool,
+}
+
+/// Whether no point within the coordinate bound can make the vortex's terms saturate, from
+/// bounds on dx² + dy² = n2 (raw, 2F fractional bits): in the core n2 < `outside`, so
+/// |Ω dy| <= Ω sqrt(outside); in the tail n2 > `inside`, the quotient
+/// q <= |Γ| 2^2F / n2 + 1/2 stays below |Γ| 2^2F / (inside + 1) + 1 and
+/// |q dy| <= q sqrt(n2) <= |Γ| 2^2F / sqrt(inside + 1) + sqrt(n2) / 2, with n2 < 2^(2F+13).
+/// Each rounded term is then at most that over 2^F, plus one.
+fn cannot_saturate(frac: u32, inside: i64, outside: i64, omega: i64, gabs: i64) -> bool {
+    let max = i32::MAX as u128;
+    let unit = 1u128 << frac;
+    let core = (omega as u128) * ((outside.max(0) as u128).isqrt() + 1) / unit + 1;
+    if inside + 1 < 1 {
+        return core <= max && gabs == 0;
+    }
+    let n_lo = (inside + 1) as u128;
+    let g = (gabs as u128) << (2 * frac);
+    let q_max = g / n_lo + 1;
+    let tail = (g / n_lo.isqrt() + (1u128 << (frac + 7))) / unit + 1;
+    core <= max && q_max <= max && tail <= max
 }
 
 /// Coordinates below 2^(F+5) in magnitude (32 units) keep |dx| < 2^(F+6), so the offsets,
@@ -87,10 +110,11 @@ impl Wide {
         ] {
             c.clear();
         }
+        let fits = |v: i32| v != i32::MIN;
         bs.signs_agree = om
             .iter()
             .zip(ga)
-            .all(|(&o, &g)| (o as i64) * (g as i64) >= 0);
+            .all(|(&o, &g)| (o as i64) * (g as i64) >= 0 && fits(o) && fits(g));
         let negative = |k: usize| ga[k] < 0 || (ga[k] == 0 && om[k] < 0);
         let order = (0..x.len()).filter(|&k| !negative(k));
         bs.positive = order.clone().count();
@@ -105,6 +129,8 @@ impl Wide {
             bs.omega.push((om[k] as i64).abs());
             bs.gabs.push((ga[k] as i64).abs());
         }
+        bs.cannot_saturate = (0..bs.x.len())
+            .all(|k| cannot_saturate(frac, bs.inside[k], bs.outside[k], bs.omega[k], bs.gabs[k]));
     }
 
     pub fn clear(&mut self) {
@@ -152,7 +178,13 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
     #[cfg(target_arch = "x86_64")]
     if crate::num::vector::avx512() {
         // SAFETY: the CPU has the features the function is compiled for (checked above).
-        return unsafe { imp::sum_block(w, px, py) };
+        return unsafe {
+            if w.by_sign.cannot_saturate {
+                imp::sum_block::<false>(w, px, py)
+            } else {
+                imp::sum_block::<true>(w, px, py)
+            }
+        };
     }
     None
 }
@@ -333,9 +365,10 @@ pub(crate) mod imp {
         Some((_mm512_reduce_add_epi64(ax), _mm512_reduce_add_epi64(ay)))
     }
 
-    /// See [`super::sum_block`] (whose checks this relies on).
+    /// See [`super::sum_block`] (whose checks this relies on). `CHECK`: look for
+    /// saturating lanes (off where `cannot_saturate` holds for every vortex).
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(crate) fn sum_block(
+    pub(crate) fn sum_block<const CHECK: bool>(
         w: &Wide,
         px: &[i32; 8],
         py: &[i32; 8],
@@ -388,8 +421,10 @@ pub(crate) mod imp {
                 let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
                 let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
                 let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
-                let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
-                bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
+                if CHECK {
+                    let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
+                    bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
+                }
                 sx = _mm512_add_epi64(sx, rx);
                 sy = _mm512_add_epi64(sy, ry);
             }
@@ -632,6 +667,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Where `cannot_saturate` holds, no point within the coordinate bound saturates the
+    /// vortex's own term: points just inside and outside the core, and anywhere in the box.
+    /// Ω and Γ are drawn apart (any magnitudes), so that many vortices do saturate.
+    #[test]
+    fn cannot_saturate_is_sound() {
+        use crate::field::rankine;
+        use crate::num::{sat, Real, I16F16};
+        use crate::rng::Stream;
+        type N = I16F16;
+        let mut rng = Stream::new(11, 5);
+        let (mut safe, mut saturating) = (0, 0);
+        let b = N::from_int(32).sub(N::EPS);
+        let magnitude = |rng: &mut Stream| {
+            let top = N::MAX.mul_ratio(1, 1 << rng.below(30));
+            rng.range(N::ZERO, top)
+        };
+        for _ in 0..4000 {
+            let r = rng.range(N::ratio(1, 500), N::from_int(3));
+            let s = if rng.sign() > 0 { N::ONE } else { N::ONE.neg() };
+            let (om, ga) = (magnitude(&mut rng).mul(s), magnitude(&mut rng).mul(s));
+            let r2 = r.mul(r);
+            let raw = |v: N| v.to_bits() as i64;
+            let unit = 1i64 << 16;
+            let (inside, outside) = (raw(r2) * unit - unit, (raw(r2) + 1) * unit);
+            let ok = super::cannot_saturate(16, inside, outside, raw(om).abs(), raw(ga).abs());
+            safe += ok as usize;
+            let (cx, cy) = (rng.range(b.neg(), b), rng.range(b.neg(), b));
+            for k in 0..60 {
+                let (px, py) = if k < 40 {
+                    // On a ray from the centre, from inside the core to past its edge.
+                    let t = r.mul_ratio(60 + k, 80);
+                    (cx.add(t.mul_ratio(3, 5)), cy.add(t.mul_ratio(4, 5)))
+                } else {
+                    (rng.range(b.neg(), b), rng.range(b.neg(), b))
+                };
+                let (_, sats) = sat::measure(|| rankine(px.sub(cx), py.sub(cy), r2, om, ga));
+                if sats > 0 {
+                    saturating += 1;
+                    assert!(!ok, "r={r:?} om={om:?} ga={ga:?} at ({px:?}, {py:?})");
+                }
+            }
+        }
+        assert!(
+            safe > 500 && saturating > 500,
+            "{safe} safe, {saturating} saturating"
+        );
     }
 
     #[test]
