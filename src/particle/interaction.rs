@@ -330,13 +330,15 @@ pub fn grid_sums<N: Real>(
                 let b = (a + CHUNK).min(n);
                 let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
                 w.reset(a, hi - a, b - a);
+                let mut cuts = Cuts::new();
                 for i in a..b {
                     let pi = (xs[i], ys[i], ts[i]);
                     let mut me = PairSums::<N>::new();
-                    let (own_end, above) = grid.half_block(grid.cell_at(i));
+                    let cell = grid.cell_at(i);
+                    let (own_end, above) = grid.half_block(cell);
                     let runs = match trim {
                         None => [(i + 1, own_end), above],
-                        Some(wd) => cut_runs(xs, pi.0, wd, (i + 1, own_end), above),
+                        Some(wd) => cuts.runs(xs, pi.0, wd, cell, (i + 1, own_end), above),
                     };
                     for (lo, hi) in runs {
                         let mut j = lo;
@@ -435,18 +437,55 @@ fn trim_width<N: Real>(
 
 /// The runs of a half block cut to the candidates within `w` of x in x: the own run (the
 /// rest of the cell and the right cell, sorted by x from x on) up to x + w, the row above
-/// (three cells, sorted by x) from x - w to x + w.
-fn cut_runs<N: Real>(
-    xs: &[N],
-    x: N,
-    w: N,
-    (lo, own_end): (usize, usize),
-    (a0, a1): (usize, usize),
-) -> [(usize, usize); 2] {
-    let own_end = lo + xs[lo..own_end].partition_point(|&xj| !x.gap_exceeds(xj, w));
-    let a0 = a0 + xs[a0..a1].partition_point(|&xj| xj.gap_exceeds(x, w));
-    let a1 = a0 + xs[a0..a1].partition_point(|&xj| !x.gap_exceeds(xj, w));
-    [(lo, own_end), (a0, a1)]
+/// (three cells, sorted by x) from x - w to x + w. The points of a cell come in increasing
+/// x, so from one to the next every bound only moves right: the cursors carry over.
+struct Cuts {
+    cell: usize,
+    own: usize,
+    a0: usize,
+    a1: usize,
+}
+
+impl Cuts {
+    fn new() -> Self {
+        Cuts {
+            cell: usize::MAX,
+            own: 0,
+            a0: 0,
+            a1: 0,
+        }
+    }
+
+    fn runs<N: Real>(
+        &mut self,
+        xs: &[N],
+        x: N,
+        w: N,
+        cell: usize,
+        (lo, own_end): (usize, usize),
+        (a_lo, a_hi): (usize, usize),
+    ) -> [(usize, usize); 2] {
+        if cell != self.cell {
+            *self = Cuts {
+                cell,
+                own: lo,
+                a0: a_lo,
+                a1: a_lo,
+            };
+        }
+        self.own = self.own.max(lo);
+        while self.own < own_end && !x.gap_exceeds(xs[self.own], w) {
+            self.own += 1;
+        }
+        while self.a0 < a_hi && xs[self.a0].gap_exceeds(x, w) {
+            self.a0 += 1;
+        }
+        self.a1 = self.a1.max(self.a0);
+        while self.a1 < a_hi && !x.gap_exceeds(xs[self.a1], w) {
+            self.a1 += 1;
+        }
+        [(lo, self.own), (self.a0, self.a1)]
+    }
 }
 
 /// The vector kernel's constants for this pass, where it applies (a 32-bit format with
