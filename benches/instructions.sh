@@ -13,7 +13,8 @@ cargo build --release --quiet
 echo "| scene | format | steps | instructions | per step |"
 echo "|---|---|---|---|---|"
 for fmt in I16F16 I32F32 f64; do
-  n=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null \
+  # KAEN_VECTOR=0: valgrind does not run AVX-512, so the counts are of the scalar path.
+  n=$(KAEN_VECTOR=0 valgrind --tool=callgrind --callgrind-out-file=/dev/null \
         ./target/release/kaen hash "$scene" --steps "$steps" --numeric "$fmt" --threads 1 2>&1 \
       | sed -n 's/.*Collected : *\([0-9]*\).*/\1/p')
   echo "| $(basename "$scene" .toml) | $fmt | $steps | $n | $((n / steps)) |"

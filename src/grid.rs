@@ -28,6 +28,8 @@ pub struct Grid<N: Real> {
     order: Vec<u32>,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
+    /// Scratch for the sort within cells: each point's x with its index.
+    keyed: Vec<(N, u32)>,
 }
 
 impl<N: Real> Grid<N> {
@@ -42,6 +44,7 @@ impl<N: Real> Grid<N> {
             order: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
+            keyed: Vec::new(),
         }
     }
 
@@ -100,17 +103,14 @@ impl<N: Real> Grid<N> {
             self.order[*k as usize] = i as u32;
             *k += 1;
         }
-        // Each cell by x, ties by index: a total order, so the result is deterministic.
-        for c in 0..cells {
-            let run = &mut self.order[self.start[c] as usize..self.start[c + 1] as usize];
-            if run.len() > 1 {
-                run.sort_unstable_by(|&a, &b| {
-                    let (xa, xb) = (xs[a as usize], xs[b as usize]);
-                    xa.partial_cmp(&xb)
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                        .then(a.cmp(&b))
-                });
-            }
+        // Each cell by x, ties by index: a total order, so the result is deterministic (and
+        // the same whichever thread sorts which cells).
+        self.keyed.clear();
+        self.keyed
+            .extend(self.order.iter().map(|&i| (xs[i as usize], i)));
+        sort_cells(&mut self.keyed, &self.start, 0, cells);
+        for (o, &(_, i)) in self.order.iter_mut().zip(&self.keyed) {
+            *o = i;
         }
     }
 
@@ -190,6 +190,31 @@ impl<N: Real> Grid<N> {
             let c0 = (row + (cx - 1).max(0)) as usize;
             let c1 = (row + (cx + 1).min(self.nx - 1)) as usize;
             f(self.start[c0] as usize, self.start[c1 + 1] as usize);
+        }
+    }
+}
+
+/// Sorts the points of cells c0..c1 (`keyed` holds exactly their positions, each with its
+/// x) by x, ties by index; halves of many points go to rayon's two sides.
+fn sort_cells<N: Real>(keyed: &mut [(N, u32)], start: &[u32], c0: usize, c1: usize) {
+    if c1 - c0 > 1 && keyed.len() > 8192 {
+        let mid = (c0 + c1) / 2;
+        let (lo, hi) = keyed.split_at_mut((start[mid] - start[c0]) as usize);
+        rayon::join(
+            || sort_cells(lo, start, c0, mid),
+            || sort_cells(hi, start, mid, c1),
+        );
+        return;
+    }
+    let base = start[c0] as usize;
+    for c in c0..c1 {
+        let run = &mut keyed[start[c] as usize - base..start[c + 1] as usize - base];
+        if run.len() > 1 {
+            run.sort_unstable_by(|a, b| {
+                a.0.partial_cmp(&b.0)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(a.1.cmp(&b.1))
+            });
         }
     }
 }
