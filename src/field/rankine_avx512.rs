@@ -205,6 +205,7 @@ const RECIP_SEED: [i32; 32] = {
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod imp {
     use super::{Wide, RECIP_SEED};
+    use crate::num::lanes::round_shr;
     use std::arch::x86_64::*;
 
     /// The reciprocal of d from below, and d's leading zeros: with lz leading zeros,
@@ -290,14 +291,6 @@ pub(crate) mod imp {
         let sh = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(94), two_f), lz);
         let q = _mm512_srlv_epi64(_mm512_mul_epu32(g, v), sh);
         finish(n, d, q, v, lz)
-    }
-
-    /// `round_shr` of the scalar code: (p + half - [p < 0]) >> f, arithmetic.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn round_shr(p: __m512i, half: __m512i, f: __m512i) -> __m512i {
-        let t = _mm512_sub_epi64(_mm512_add_epi64(p, half), _mm512_srli_epi64::<63>(p));
-        _mm512_srav_epi64(t, f)
     }
 
     /// See [`super::sum`] (whose bounds checks this relies on); `skip` is usize::MAX for
@@ -476,13 +469,16 @@ mod tests {
     fn check(n: u64, d: u64) {
         let (q, bad) = div1(n, d);
         // The domain the kernel uses it on: 2 <= d < 2^60, quotients below 2^32.
-        let want = n / d;
-        if !(2..1 << 60).contains(&d) || want >= 1 << 32 {
-            return;
+        if (2..1 << 60).contains(&d) && n / d < 1 << 32 {
+            exact_or_flagged(q, bad, n / d, &format!("n={n} d={d}"));
         }
-        assert_eq!(bad, want > i32::MAX as u64, "n={n} d={d}: flag");
+    }
+
+    /// A quotient below 2^32 is flagged exactly when it reaches 2^31, and exact if not.
+    fn exact_or_flagged(q: u64, bad: bool, want: u64, what: &str) {
+        assert_eq!(bad, want > i32::MAX as u64, "{what}: flag");
         if !bad {
-            assert_eq!(q, want, "n={n} d={d}");
+            assert_eq!(q, want, "{what}");
         }
     }
 
@@ -661,10 +657,7 @@ mod tests {
                     );
                     continue;
                 }
-                assert_eq!(bad, want > i32::MAX as u64, "g={g} d={d} F={frac}");
-                if !bad {
-                    assert_eq!(q, want, "g={g} d={d} F={frac}");
-                }
+                exact_or_flagged(q, bad, want, &format!("g={g} d={d} F={frac}"));
             }
         }
     }

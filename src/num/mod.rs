@@ -20,6 +20,7 @@
 pub mod decimal;
 mod fixed_impl;
 mod float_impl;
+pub(crate) mod lanes;
 pub mod qmath;
 pub mod sat;
 pub mod vector;

@@ -122,15 +122,8 @@ impl<'a> Consts<'a> {
 #[cfg(target_arch = "x86_64")]
 mod imp {
     use super::{Consts, Win};
+    use crate::num::lanes::round_shr;
     use std::arch::x86_64::*;
-
-    /// `round_shr` of the scalar code: (p + half - [p < 0]) >> f, arithmetic.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn round_shr(p: __m512i, half: __m512i, f: __m512i) -> __m512i {
-        let t = _mm512_sub_epi64(_mm512_add_epi64(p, half), _mm512_srli_epi64::<63>(p));
-        _mm512_srav_epi64(t, f)
-    }
 
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
