@@ -293,8 +293,7 @@ macro_rules! impl_fixed {
                     return None;
                 }
                 // SAFETY: the `fixed` types are `repr(transparent)` over their raw integer,
-                // which is i32 for the narrow formats (checked by the size test below).
-                debug_assert_eq!(std::mem::size_of::<Self>(), 4);
+                // which is i32 for the narrow formats (checked at compile time below).
                 Some(unsafe { std::slice::from_raw_parts(s.as_ptr().cast::<i32>(), s.len()) })
             }
 
@@ -332,6 +331,14 @@ macro_rules! impl_fixed {
         }
     };
 }
+
+// `raw32` reads the narrow formats' slices as i32.
+const _: () = assert!(
+    std::mem::size_of::<I16F16>() == 4
+        && std::mem::align_of::<I16F16>() == 4
+        && std::mem::size_of::<I24F8>() == 4
+        && std::mem::align_of::<I24F8>() == 4
+);
 
 /// The i64 accumulators of the 32-bit formats, as themselves.
 #[inline]
