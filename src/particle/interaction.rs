@@ -289,7 +289,10 @@ fn both_ways<N: Real>(
 /// the two directions separately), so the terms are those of the two directed pairs. Chunks
 /// of positions run in parallel into their own windows, which are then added in chunk order;
 /// with exact (integer) sums the result is the same at any thread count. The positions are
-/// the grid's cell order; results are written back in particle order.
+/// the grid's cell order; results are written back in particle order. Runs are cut to the
+/// candidates within a cell's width in x where `trim_width` shows it changes nothing, and
+/// the 32-bit formats run the pair loop as the AVX-512 kernel (`interaction_avx512`), which
+/// hands any group with a saturating lane back to `both_ways`.
 pub fn grid_sums<N: Real>(
     ps: &Particles<N>,
     grid: &Grid<N>,
