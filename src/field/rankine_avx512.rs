@@ -5,13 +5,11 @@
 //!
 //! Each lane follows the scalar rules on the raw bits exactly: offsets in i64, `r2` as the
 //! sum of the two rounded squares (compared with R²), the core's `omega` or the tail's
-//! `k = round(|Γ| 2^2F / (dx² + dy²))` signed by Γ, then `round(c dy)` and `round(c dx)`
-//! with ties away from zero, summed with wrapping i64 adds. Integer SIMD has no division,
-//! so `k` comes from a reciprocal (a 32-entry table and two Newton steps, always from
-//! below) and two remainder corrections, which make it the exact quotient (tested against
-//! the hardware division). A lane where the scalar code would saturate, or where that
-//! division is not proven exact, marks the point: the caller then runs the scalar loop,
-//! which counts the saturation. So the sums are the scalar ones, bit for bit.
+//! `k ~ round(|Γ| 2^2F / (dx² + dy²))` of `num::recip` (integer SIMD has no division;
+//! that rule is a chord seed and one unsigned Newton step, made for lanes) signed by Γ, then
+//! `round(c dy)` and `round(c dx)` with ties away from zero, summed with wrapping i64 adds.
+//! A lane where the scalar code would saturate marks the point: the caller then runs the
+//! scalar loop, which counts the saturation. So the sums are the scalar ones, bit for bit.
 
 /// The vortex constants of a [`super::FieldView`] widened to the kernel's i64 lanes, with
 /// `|Γ|` (the tail's numerator over 2^2F) precomputed.
@@ -56,8 +54,8 @@ struct BySign {
 
 /// Whether no point within the coordinate bound can make the vortex's terms saturate, from
 /// bounds on dx² + dy² = n2 (raw, 2F fractional bits): in the core n2 < `outside`, so
-/// |Ω dy| <= Ω sqrt(outside); in the tail n2 > `inside`, the quotient
-/// q <= |Γ| 2^2F / n2 + 1/2 stays below |Γ| 2^2F / (inside + 1) + 1 and
+/// |Ω dy| <= Ω sqrt(outside); in the tail n2 > `inside`, the quotient (never above the
+/// exactly rounded one, `num::recip`) q <= |Γ| 2^2F / n2 + 1/2 stays below |Γ| 2^2F / (inside + 1) + 1 and
 /// |q dy| <= q sqrt(n2) <= |Γ| 2^2F / sqrt(inside + 1) + sqrt(n2) / 2, with n2 < 2^(2F+13).
 /// Each rounded term is then at most that over 2^F, plus one.
 fn cannot_saturate(frac: u32, inside: i64, outside: i64, omega: i64, gabs: i64) -> bool {
@@ -75,8 +73,8 @@ fn cannot_saturate(frac: u32, inside: i64, outside: i64, omega: i64, gabs: i64) 
 }
 
 /// Coordinates below 2^(F+5) in magnitude (32 units) keep |dx| < 2^(F+6), so the offsets,
-/// the rounded squares and their sum cannot saturate and dx² + dy² < 2^(2F+13) stays in the
-/// range where the vector division is exact: those checks leave the pair loop.
+/// the rounded squares and their sum cannot saturate and dx² + dy² < 2^(2F+13) fits the
+/// lanes' products: those checks leave the pair loop.
 fn bound(frac: u32) -> i64 {
     1 << (frac + 5)
 }
@@ -189,108 +187,78 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
     None
 }
 
-/// 2^61 / e from below, for e in (2^30, 2^31] with the leading bits `i` (of d = e - 1):
-/// entry i is floor(2^36 / (33 + i)) <= 2^61 / e, computed by integer code.
-#[cfg(target_arch = "x86_64")]
-const RECIP_SEED: [i32; 32] = {
-    let mut t = [0i32; 32];
-    let mut i = 0;
-    while i < 32 {
-        t[i] = ((1i64 << 36) / (33 + i as i64)) as i32;
-        i += 1;
-    }
-    t
-};
-
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod imp {
-    use super::{Wide, RECIP_SEED};
+    use super::Wide;
     use crate::num::lanes::round_shr;
+    use crate::num::recip::{SEED_AT, SEED_DROP};
     use std::arch::x86_64::*;
 
-    /// The reciprocal of d from below, and d's leading zeros: with lz leading zeros,
-    /// d' = floor(d 2^(lz-33)) is in [2^30, 2^31) and e = d' + 1 exceeds d 2^(lz-33);
-    /// v <= 2^61/e from a 32-entry table and two Newton steps, each of which stays below
-    /// (x(2 - ex) <= 1/e) with floored products, to about 2^-20. So n v / 2^(94-lz) <= n/d.
+    /// The seed tables of `num::recip` in registers: each as two halves of 16 dwords.
+    #[derive(Clone, Copy)]
+    pub(crate) struct Seeds {
+        at: (__m512i, __m512i),
+        drop: (__m512i, __m512i),
+    }
+
+    impl Seeds {
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        pub(crate) fn load() -> Seeds {
+            let halves = |t: &[i32; 32]| {
+                // SAFETY: reads 16 + 16 i32 from a 32-entry array.
+                unsafe {
+                    (
+                        _mm512_loadu_si512(t.as_ptr().cast()),
+                        _mm512_loadu_si512(t.as_ptr().add(16).cast()),
+                    )
+                }
+            };
+            Seeds {
+                at: halves(&SEED_AT),
+                drop: halves(&SEED_DROP),
+            }
+        }
+    }
+
+    /// A 32-entry table read per lane by index (< 32, in each qword's low dword): dword
+    /// lookups with the odd (upper) dwords zeroed, leaving the entry in each qword.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn lookup((lo, hi): (__m512i, __m512i), idx: __m512i) -> __m512i {
+        _mm512_maskz_permutex2var_epi32(0x5555, lo, idx, hi)
+    }
+
+    /// The tail's k of `num::recip::tail_quotient` in each lane, for g <= 2^31 and d >= 1
+    /// with sh = 94 - 2F - lz >= 1 (d >= 2^(F-1) outside a core does it), and the lanes
+    /// whose k reaches 2^31 (the caller's saturation, left to the scalar rules). Lanes with
+    /// d = 0 give garbage, which callers mask out (they are in the core).
     #[inline]
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    fn recip(d: __m512i) -> (__m512i, __m512i) {
+    pub(crate) fn tail_quotient(
+        seeds: Seeds,
+        g: __m512i,
+        two_f: __m512i,
+        d: __m512i,
+    ) -> (__m512i, __mmask8) {
         let lz = _mm512_lzcnt_epi64(d);
         let dn = _mm512_srli_epi64::<33>(_mm512_sllv_epi64(d, lz));
-        let e = _mm512_add_epi64(dn, _mm512_set1_epi64(1));
-        let idx = _mm512_srli_epi64::<25>(_mm512_and_si512(dn, _mm512_set1_epi64(31 << 25)));
-        // SAFETY: reads 16 + 16 i32 from a 32-entry array.
-        let (lo, hi) = unsafe {
-            (
-                _mm512_loadu_si512(RECIP_SEED.as_ptr().cast()),
-                _mm512_loadu_si512(RECIP_SEED.as_ptr().add(16).cast()),
-            )
-        };
-        // Dword lookups; the odd (upper) dwords are zeroed, leaving the entry in each qword.
-        let mut v = _mm512_maskz_permutex2var_epi32(0x5555, lo, idx, hi);
-        let two61 = _mm512_set1_epi64(1 << 61);
-        for _ in 0..2 {
-            let err = _mm512_sub_epi64(two61, _mm512_mul_epu32(e, v));
-            let c = _mm512_mul_epu32(v, _mm512_srli_epi64::<30>(err));
-            v = _mm512_add_epi64(v, _mm512_srli_epi64::<31>(c));
-        }
-        (v, lz)
-    }
-
-    /// floor(x v / 2^(94 - lz)) for a 64-bit x, from two 32x32 products (`sh` = 62 - lz).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn est(x: __m512i, v: __m512i, sh: __m512i) -> __m512i {
-        let a = _mm512_mul_epu32(_mm512_srli_epi64::<32>(x), v);
-        let b = _mm512_mul_epu32(x, v);
-        _mm512_srlv_epi64(_mm512_add_epi64(a, _mm512_srli_epi64::<32>(b)), sh)
-    }
-
-    /// floor(n / d) from an estimate q <= n/d short by less than 2^11 (with `recip`'s v and
-    /// lz), and the lanes whose quotient reaches 2^31 (the caller's saturation, left to the
-    /// scalar rules). The remainder's own estimate adds all that is missing but at most one,
-    /// and a last comparison adds that one. q d is formed from 32x32 products (q < 2^32).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn finish(n: __m512i, d: __m512i, q: __m512i, v: __m512i, lz: __m512i) -> (__m512i, __mmask8) {
-        let sh = _mm512_sub_epi64(_mm512_set1_epi64(62), lz);
-        let dh = _mm512_srli_epi64::<32>(d);
-        let times_d = |q: __m512i| {
-            let lo = _mm512_mul_epu32(q, d);
-            _mm512_add_epi64(lo, _mm512_slli_epi64::<32>(_mm512_mul_epu32(q, dh)))
-        };
-        let r = _mm512_sub_epi64(n, times_d(q));
-        let dq = est(r, v, sh);
-        let q = _mm512_add_epi64(q, dq);
-        let r = _mm512_sub_epi64(r, times_d(dq));
-        let more = _mm512_cmpge_epu64_mask(r, d);
-        let q = _mm512_mask_add_epi64(q, more, q, _mm512_set1_epi64(1));
+        let idx = _mm512_and_si512(_mm512_srli_epi64::<25>(dn), _mm512_set1_epi64(31));
+        let t = _mm512_and_si512(dn, _mm512_set1_epi64((1 << 25) - 1));
+        let drop = _mm512_srli_epi64::<25>(_mm512_mul_epu32(lookup(seeds.drop, idx), t));
+        let v0 = _mm512_sub_epi64(lookup(seeds.at, idx), drop);
+        // Unsigned: the seed is below 2^61 / e. e v0 as dn v0 + v0 (else LLVM splits the
+        // 32x32 product of dn + 1 into two).
+        let ev0 = _mm512_add_epi64(_mm512_mul_epu32(dn, v0), v0);
+        let err = _mm512_sub_epi64(_mm512_set1_epi64(1 << 61), ev0);
+        let c = _mm512_mul_epu32(v0, _mm512_srli_epi64::<30>(err));
+        let v = _mm512_add_epi64(v0, _mm512_srli_epi64::<31>(c));
+        // sh - 1 = 93 - 2F - lz.
+        let sh1 = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(93), two_f), lz);
+        let p = _mm512_srlv_epi64(_mm512_mul_epu32(g, v), sh1);
+        let q = _mm512_srli_epi64::<1>(_mm512_add_epi64(p, _mm512_set1_epi64(1)));
         let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
         (q, big)
-    }
-
-    /// floor(n / d) in each lane, for 2 <= d < 2^60 and quotients below 2^32, with the
-    /// lanes whose quotient reaches 2^31 (see `finish`): the general form, tested.
-    #[cfg(test)]
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(crate) fn div_floor(n: __m512i, d: __m512i) -> (__m512i, __mmask8) {
-        let (v, lz) = recip(d);
-        let q = est(n, v, _mm512_sub_epi64(_mm512_set1_epi64(62), lz));
-        finish(n, d, q, v, lz)
-    }
-
-    /// The tail's floor((g 2^2F + floor(d/2)) / d) for g <= 2^31, F <= 17: as `div_floor`,
-    /// with the first estimate g v / 2^(94-2F-lz), one 32x32 product (it leaves out d/2, so
-    /// it stays below).
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(crate) fn tail_quotient(g: __m512i, two_f: __m512i, d: __m512i) -> (__m512i, __mmask8) {
-        let n = _mm512_add_epi64(_mm512_sllv_epi64(g, two_f), _mm512_srli_epi64::<1>(d));
-        let (v, lz) = recip(d);
-        let sh = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(94), two_f), lz);
-        let q = _mm512_srlv_epi64(_mm512_mul_epu32(g, v), sh);
-        finish(n, d, q, v, lz)
     }
 
     /// See [`super::sum`] (whose bounds checks this relies on); `skip` is usize::MAX for
@@ -307,6 +275,7 @@ pub(crate) mod imp {
         );
         let pxv = _mm512_set1_epi64(px as i64);
         let pyv = _mm512_set1_epi64(py as i64);
+        let seeds = Seeds::load();
         let f = _mm512_set1_epi64(w.frac as i64);
         let two_f = _mm512_set1_epi64(2 * w.frac as i64);
         let half = _mm512_set1_epi64(1 << (w.frac - 1));
@@ -338,7 +307,7 @@ pub(crate) mod imp {
             let inside = _mm512_cmple_epi64_mask(r2, ld(&w.r2));
             // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(2F-1) there.
             let n2 = _mm512_add_epi64(dx2, dy2);
-            let (q, big) = tail_quotient(ld(&w.gabs), two_f, n2);
+            let (q, big) = tail_quotient(seeds, ld(&w.gabs), two_f, n2);
             let gneg = _mm512_cmplt_epi64_mask(ld(&w.gamma), zero);
             let kt = _mm512_mask_sub_epi64(q, gneg, zero, q);
             let c = _mm512_mask_blend_epi64(inside, kt, ld(&w.omega));
@@ -384,6 +353,7 @@ pub(crate) mod imp {
                 _mm512_cvtepi32_epi64(_mm256_loadu_si256(py.as_ptr().cast())),
             )
         };
+        let seeds = Seeds::load();
         let f = _mm512_set1_epi64(w.frac as i64);
         let two_f = _mm512_set1_epi64(2 * w.frac as i64);
         let half = _mm512_set1_epi64(1 << (w.frac - 1));
@@ -410,7 +380,7 @@ pub(crate) mod imp {
                     );
                     inside = _mm512_cmple_epi64_mask(r2, _mm512_set1_epi64(v.r2[k]));
                 }
-                let (q, big) = tail_quotient(_mm512_set1_epi64(v.gabs[k]), two_f, n2);
+                let (q, big) = tail_quotient(seeds, _mm512_set1_epi64(v.gabs[k]), two_f, n2);
                 let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
                 let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
                 let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
@@ -445,7 +415,6 @@ pub(crate) mod imp {
 
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
-    use super::imp::div_floor;
     use std::arch::x86_64::*;
 
     fn has_avx512() -> bool {
@@ -453,74 +422,6 @@ mod tests {
             && is_x86_feature_detected!("avx512cd")
             && is_x86_feature_detected!("avx512dq")
             && is_x86_feature_detected!("avx512vl")
-    }
-
-    /// The vector division on one lane (the others hold copies).
-    fn div1(n: u64, d: u64) -> (u64, bool) {
-        // SAFETY: only called after has_avx512.
-        unsafe {
-            let (q, bad) = div_floor(_mm512_set1_epi64(n as i64), _mm512_set1_epi64(d as i64));
-            let mut out = [0u64; 8];
-            _mm512_storeu_si512(out.as_mut_ptr().cast(), q);
-            (out[0], bad & 1 != 0)
-        }
-    }
-
-    fn check(n: u64, d: u64) {
-        let (q, bad) = div1(n, d);
-        // The domain the kernel uses it on: 2 <= d < 2^60, quotients below 2^32.
-        if (2..1 << 60).contains(&d) && n / d < 1 << 32 {
-            exact_or_flagged(q, bad, n / d, &format!("n={n} d={d}"));
-        }
-    }
-
-    /// A quotient below 2^32 is flagged exactly when it reaches 2^31, and exact if not.
-    fn exact_or_flagged(q: u64, bad: bool, want: u64, what: &str) {
-        assert_eq!(bad, want > i32::MAX as u64, "{what}: flag");
-        if !bad {
-            assert_eq!(q, want, "{what}");
-        }
-    }
-
-    #[test]
-    fn division_is_exact_or_flagged() {
-        if !has_avx512() {
-            return;
-        }
-        // Splitmix64: a fixed, seedless sequence of test inputs.
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = s;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        };
-        for _ in 0..400_000 {
-            let d = (next() >> (next() % 64)).max(1);
-            // Quotients over the whole useful range, and remainders at both ends.
-            let q = next() >> (33 + next() % 31);
-            let r = match next() % 3 {
-                0 => 0,
-                1 => d - 1,
-                _ => next() % d,
-            };
-            if let Some(n) = q.checked_mul(d).and_then(|x| x.checked_add(r)) {
-                check(n, d);
-            }
-            check(next(), d);
-        }
-        for sh in 1..60 {
-            for d in [(1u64 << sh) - 1, 1 << sh, (1 << sh) + 1] {
-                for q in [0u64, 1, 2, (1 << 31) - 1, 1 << 31, u32::MAX as u64] {
-                    for r in [0, d / 2, d - 1] {
-                        if let Some(n) = q.checked_mul(d).and_then(|x| x.checked_add(r)) {
-                            check(n, d);
-                        }
-                    }
-                }
-            }
-        }
     }
 
     /// The kernel against the scalar rules at random points, with vortices strong and
@@ -609,11 +510,11 @@ mod tests {
         run::<I24F8>();
     }
 
-    /// The kernel's form of the tail quotient, floor((g 2^2F + floor(d/2)) / d), against the
-    /// hardware division over the inputs the kernel gives it: g up to 2^31, d from 2^(2F-1)
-    /// (just outside a core) to 2^(2F+13) (the coordinate bound).
+    /// The kernel's tail quotient against the scalar rule (`num::recip`) over the inputs
+    /// the kernel gives it: g up to 2^31, d from 2^(2F-1) (just outside a core) to
+    /// 2^(2F+13) (the coordinate bound), with the flag exactly where k reaches 2^31.
     #[test]
-    fn tail_quotient_is_exact_or_flagged() {
+    fn tail_quotient_is_the_scalar_rule() {
         if !has_avx512() {
             return;
         }
@@ -637,11 +538,11 @@ mod tests {
                 })
                 .collect();
             for (g, d) in edges.chain(random) {
-                let n = (g << (2 * frac)) + d / 2;
-                let want = n / d;
+                let want = crate::num::recip::tail_quotient(g, frac, d);
                 // SAFETY: after has_avx512.
                 let (q, bad) = unsafe {
                     let (q, bad) = super::imp::tail_quotient(
+                        super::imp::Seeds::load(),
                         _mm512_set1_epi64(g as i64),
                         _mm512_set1_epi64(2 * frac as i64),
                         _mm512_set1_epi64(d as i64),
@@ -650,14 +551,11 @@ mod tests {
                     _mm512_storeu_si512(out.as_mut_ptr().cast(), q);
                     (out[0], bad & 1 != 0)
                 };
-                if want >= 1 << 32 {
-                    assert!(
-                        bad,
-                        "g={g} d={d} F={frac}: a quotient of 2^32 or more must be flagged"
-                    );
-                    continue;
+                let what = format!("g={g} d={d} F={frac}");
+                assert_eq!(bad, want > i32::MAX as u64, "{what}: flag");
+                if !bad {
+                    assert_eq!(q, want, "{what}");
                 }
-                exact_or_flagged(q, bad, want, &format!("g={g} d={d} F={frac}"));
             }
         }
     }
@@ -708,15 +606,5 @@ mod tests {
             safe > 500 && saturating > 500,
             "{safe} safe, {saturating} saturating"
         );
-    }
-
-    #[test]
-    fn recip_seed_is_from_below() {
-        for (i, &t) in super::RECIP_SEED.iter().enumerate() {
-            // The largest e of the cell: 2^30 + (i + 1) 2^25.
-            let e = (1i128 << 30) + ((i as i128 + 1) << 25);
-            assert!((t as i128) * e <= 1i128 << 61);
-            assert!((t as i128 + 1) * e > 1i128 << 61);
-        }
     }
 }

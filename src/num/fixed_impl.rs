@@ -249,16 +249,16 @@ macro_rules! impl_fixed {
                 if !$narrow {
                     return g.div(dx.mul(dx).add(dy.mul(dy)));
                 }
-                // 32-bit raw values: dx² + dy² is exact in u64 with 2F fractional bits and
-                // |g| << 2F fits u64, so one u64 division gives the result.
+                // 32-bit raw values: dx² + dy² is exact in u64 with 2F fractional bits; the
+                // quotient is the tail's integer reciprocal rule (`num::recip`), the one
+                // the vector kernel follows lane by lane.
                 let (a, b) = (dx.to_bits() as i64, dy.to_bits() as i64);
                 let n2 = (a * a) as u64 + (b * b) as u64;
                 if n2 == 0 {
                     return g.div(Self::ZERO);
                 }
-                let gm = (g.to_bits() as i64).unsigned_abs() << (2 * $F);
-                let q = (gm + n2 / 2) / n2;
-                let q = q as i128;
+                let gm = (g.to_bits() as i64).unsigned_abs();
+                let q = crate::num::recip::tail_quotient(gm, $F, n2) as i128;
                 sat_from_i128(if g.to_bits() < 0 { -q } else { q })
             }
 

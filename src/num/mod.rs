@@ -22,6 +22,7 @@ mod fixed_impl;
 mod float_impl;
 pub(crate) mod lanes;
 pub mod qmath;
+pub mod recip;
 pub mod sat;
 pub mod vector;
 
@@ -118,7 +119,8 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
         dx.mul(dx).add(dy.mul(dy)).mul(k)
     }
     /// `g / (dx² + dy²)` with one rounding where the format allows it cheaply (the Rankine
-    /// tail `Γ perp(d) / r²`).
+    /// tail `Γ perp(d) / r²`); the 32-bit formats take the quotient from an integer
+    /// reciprocal good to about 2^-25 (`recip`), not a division.
     fn div_norm2(g: Self, dx: Self, dy: Self) -> Self {
         g.div(dx.mul(dx).add(dy.mul(dy)))
     }
