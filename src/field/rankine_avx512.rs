@@ -190,7 +190,7 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod imp {
     use super::Wide;
-    use crate::num::lanes::round_shr;
+    use crate::num::lanes::{mul_i32, mul_u32, round_shr};
     use crate::num::recip::{SEED_AT, SEED_DROP};
     use std::arch::x86_64::*;
 
@@ -245,17 +245,17 @@ pub(crate) mod imp {
         let dn = _mm512_srli_epi64::<33>(_mm512_sllv_epi64(d, lz));
         let idx = _mm512_and_si512(_mm512_srli_epi64::<25>(dn), _mm512_set1_epi64(31));
         let t = _mm512_and_si512(dn, _mm512_set1_epi64((1 << 25) - 1));
-        let drop = _mm512_srli_epi64::<25>(_mm512_mul_epu32(lookup(seeds.drop, idx), t));
+        let drop = _mm512_srli_epi64::<25>(mul_u32(lookup(seeds.drop, idx), t));
         let v0 = _mm512_sub_epi64(lookup(seeds.at, idx), drop);
         // Unsigned: the seed is below 2^61 / e. e v0 as dn v0 + v0 (else LLVM splits the
         // 32x32 product of dn + 1 into two).
-        let ev0 = _mm512_add_epi64(_mm512_mul_epu32(dn, v0), v0);
+        let ev0 = _mm512_add_epi64(mul_u32(dn, v0), v0);
         let err = _mm512_sub_epi64(_mm512_set1_epi64(1 << 61), ev0);
-        let c = _mm512_mul_epu32(v0, _mm512_srli_epi64::<30>(err));
+        let c = mul_u32(v0, _mm512_srli_epi64::<30>(err));
         let v = _mm512_add_epi64(v0, _mm512_srli_epi64::<31>(c));
         // sh - 1 = 93 - 2F - lz.
         let sh1 = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(93), two_f), lz);
-        let p = _mm512_srlv_epi64(_mm512_mul_epu32(g, v), sh1);
+        let p = _mm512_srlv_epi64(mul_u32(g, v), sh1);
         let q = _mm512_srli_epi64::<1>(_mm512_add_epi64(p, _mm512_set1_epi64(1)));
         let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
         (q, big)
@@ -298,8 +298,8 @@ pub(crate) mod imp {
             let ld = |s: &[i64]| unsafe { _mm512_maskz_loadu_epi64(m, s.as_ptr().add(k)) };
             let dx = _mm512_sub_epi64(pxv, ld(&w.x));
             let dy = _mm512_sub_epi64(pyv, ld(&w.y));
-            let dx2 = _mm512_mul_epi32(dx, dx);
-            let dy2 = _mm512_mul_epi32(dy, dy);
+            let dx2 = mul_i32(dx, dx);
+            let dy2 = mul_i32(dy, dy);
             let r2 = _mm512_add_epi64(
                 _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
                 _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
@@ -311,8 +311,8 @@ pub(crate) mod imp {
             let gneg = _mm512_cmplt_epi64_mask(ld(&w.gamma), zero);
             let kt = _mm512_mask_sub_epi64(q, gneg, zero, q);
             let c = _mm512_mask_blend_epi64(inside, kt, ld(&w.omega));
-            let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
-            let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
+            let rx = round_shr(mul_i32(c, dy), half, f);
+            let ry = round_shr(mul_i32(c, dx), half, f);
             // Where the narrowing (or the negation of rx) would saturate.
             let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
             let flag = (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
@@ -367,8 +367,8 @@ pub(crate) mod imp {
             for k in range {
                 let dx = _mm512_sub_epi64(pxv, _mm512_set1_epi64(v.x[k]));
                 let dy = _mm512_sub_epi64(pyv, _mm512_set1_epi64(v.y[k]));
-                let dx2 = _mm512_mul_epi32(dx, dx);
-                let dy2 = _mm512_mul_epi32(dy, dy);
+                let dx2 = mul_i32(dx, dx);
+                let dy2 = mul_i32(dy, dy);
                 let n2 = _mm512_add_epi64(dx2, dy2);
                 let mut inside = _mm512_cmple_epi64_mask(n2, _mm512_set1_epi64(v.inside[k]));
                 let outside = _mm512_cmpge_epi64_mask(n2, _mm512_set1_epi64(v.outside[k]));
@@ -382,8 +382,8 @@ pub(crate) mod imp {
                 }
                 let (q, big) = tail_quotient(seeds, _mm512_set1_epi64(v.gabs[k]), two_f, n2);
                 let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
-                let rx = round_shr(_mm512_mul_epi32(c, dy), half, f);
-                let ry = round_shr(_mm512_mul_epi32(c, dx), half, f);
+                let rx = round_shr(mul_i32(c, dy), half, f);
+                let ry = round_shr(mul_i32(c, dx), half, f);
                 if CHECK {
                     let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
                     bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);

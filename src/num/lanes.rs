@@ -13,3 +13,47 @@ pub fn round_shr(p: __m512i, half: __m512i, f: __m512i) -> __m512i {
     let t = _mm512_sub_epi64(_mm512_add_epi64(p, half), _mm512_srli_epi64::<63>(p));
     _mm512_srav_epi64(t, f)
 }
+
+// The 32x32 -> 64 products as one instruction each. Through the intrinsics LLVM rewrites a
+// product as a 64-bit multiply of extended operands, and where it loses track of the
+// extension (a gathered or blended operand) it emits the full 64x64 product: three
+// multiplies and four shifts and adds (seen in the neighbour kernel). Inline assembly is
+// opaque to that rewriting.
+
+/// `_mm512_mul_epi32`: the signed products of each qword's low dwords (vpmuldq).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub fn mul_i32(a: __m512i, b: __m512i) -> __m512i {
+    let r: __m512i;
+    // SAFETY: a register-only instruction of a feature this function requires.
+    unsafe {
+        std::arch::asm!(
+            "vpmuldq {r}, {a}, {b}",
+            r = lateout(zmm_reg) r,
+            a = in(zmm_reg) a,
+            b = in(zmm_reg) b,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    r
+}
+
+/// `_mm512_mul_epu32`: the unsigned products of each qword's low dwords (vpmuludq).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub fn mul_u32(a: __m512i, b: __m512i) -> __m512i {
+    let r: __m512i;
+    // SAFETY: a register-only instruction of a feature this function requires.
+    unsafe {
+        std::arch::asm!(
+            "vpmuludq {r}, {a}, {b}",
+            r = lateout(zmm_reg) r,
+            a = in(zmm_reg) a,
+            b = in(zmm_reg) b,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    r
+}

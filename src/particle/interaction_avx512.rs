@@ -122,7 +122,7 @@ impl<'a> Consts<'a> {
 #[cfg(target_arch = "x86_64")]
 mod imp {
     use super::{Consts, Win};
-    use crate::num::lanes::round_shr;
+    use crate::num::lanes::{mul_i32, mul_u32, round_shr};
     use std::arch::x86_64::*;
 
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
@@ -177,12 +177,12 @@ mod imp {
                 _mm512_sub_epi64(ld(c.xs), xi),
                 _mm512_sub_epi64(ld(c.ys), yi),
             );
-            let n2 = _mm512_add_epi64(_mm512_mul_epi32(dx, dx), _mm512_mul_epi32(dy, dy));
+            let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
             let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
             // norm2_mul: floor(n2 / 2^F) k + round(low(n2) k / 2^F), rounded by 2^F.
             let scaled = |k: __m512i| {
-                let l = _mm512_srlv_epi64(_mm512_add_epi64(_mm512_mul_epu32(nl, k), half), f);
-                let p = _mm512_add_epi64(_mm512_mul_epu32(nh, k), l);
+                let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
+                let p = _mm512_add_epi64(mul_u32(nh, k), l);
                 _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
             };
             // The table cell of s (the zero cell from s >= 1 on).
@@ -220,10 +220,10 @@ mod imp {
             } else {
                 zero
             };
-            let gj = round_shr(_mm512_mul_epi32(g, tj), half, f);
-            let gi = round_shr(_mm512_mul_epi32(g, ti), half, f);
-            let fx = round_shr(_mm512_mul_epi32(fk, dx), half, f);
-            let fy = round_shr(_mm512_mul_epi32(fk, dy), half, f);
+            let gj = round_shr(mul_i32(g, tj), half, f);
+            let gi = round_shr(mul_i32(g, ti), half, f);
+            let fx = round_shr(mul_i32(fk, dx), half, f);
+            let fy = round_shr(mul_i32(fk, dy), half, f);
             // Where a narrowing (or the negation of a force term) would saturate.
             let wide = _mm512_max_epi64(
                 _mm512_max_epi64(_mm512_abs_epi64(gj), _mm512_abs_epi64(gi)),
