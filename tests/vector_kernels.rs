@@ -53,8 +53,9 @@ fn vector_kernels_change_no_bit() {
 
 /// The neighbour sums by the grid, with the kernels on and off, against all pairs: on a
 /// burning campfire, then with particles moved off the grid (clamped into the bottom row, where
-/// far pairs saturate s and the cut of the runs is off) and with temperatures that saturate
-/// the heat sums. Sums and saturation counts must agree.
+/// far pairs saturate s and the cut of the runs is off), with temperatures that saturate
+/// the heat sums, and with some at i32::MIN's raw bits (which turn the kernel's term checks
+/// back on). Sums and saturation counts must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
     let _lock = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
@@ -67,7 +68,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         force: true,
     };
     let mut saturating_cases = 0;
-    for case in 0..3 {
+    for case in 0..4 {
         let mut ps = e.world.particles.clone();
         let n = ps.len();
         assert!(n > 500);
@@ -83,6 +84,11 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         if case == 2 {
             for i in (0..n).step_by(3) {
                 ps.temp[i] = I16F16::MAX.mul_ratio(1, 2);
+            }
+        }
+        if case == 3 {
+            for i in (0..n).step_by(5) {
+                ps.temp[i] = I16F16::MIN;
             }
         }
         // Sums: all pairs. Saturations: the scalar grid's (all pairs saturate on others).

@@ -509,6 +509,15 @@ fn vector_consts<'a, N: Real>(
         heat: want.heat,
         force: want.force,
         table_bits: bits,
+        bell_peak: N::raw32(std::slice::from_ref(&k.tables.peaks().0))?[0],
+        force_bound: {
+            let k1 = if k.same_range { k.inv_d2 } else { k.inv_d1_2 };
+            let k1 = N::raw32(std::slice::from_ref(&k1))?[0] as i64;
+            let force = N::raw32(force)?;
+            let shift = N::FRAC_BITS.checked_sub(bits)?;
+            k.tables
+                .vector_bound(k1, |k1| avx512::force_bound(N::FRAC_BITS, shift, k1, force))
+        },
         bell: N::raw32(bell)?,
         force_t: N::raw32(force)?,
         xs: N::raw32(xs)?,

@@ -23,6 +23,8 @@ pub struct Consts<'a> {
     shift: u32,
     /// The index of the zero cell.
     cap: i64,
+    /// No term can saturate (see `new`): the kernel leaves out those checks.
+    terms_safe: bool,
     bell: &'a [i32],
     force_t: &'a [i32],
     xs: &'a [i32],
@@ -47,11 +49,33 @@ pub struct Raw<'a> {
     pub heat: bool,
     pub force: bool,
     pub table_bits: u32,
+    /// The largest |entry| of the bell table, and `force_bound` of the force table.
+    pub bell_peak: i32,
+    pub force_bound: i64,
     pub bell: &'a [i32],
     pub force_t: &'a [i32],
     pub xs: &'a [i32],
     pub ys: &'a [i32],
     pub ts: &'a [i32],
+}
+
+/// A bound on |round(f d)| (raw) over the pairs the force table can be read for: s1 =
+/// `norm2_mul` of n2 = dx² + dy² by k1 (1/D1², raw) exceeds (n2 / 2^F - 1) k1 / 2^F - 1,
+/// so the pairs of a cell whose s1 are at most s_max have
+/// n2 < (floor((s_max + 1) 2^F / k1) + 2) 2^F and |d| <= sqrt(n2); `shift` is F less the
+/// table's bits. Near the centre f is large but d small: their product stays near the bell.
+pub fn force_bound(frac: u32, shift: u32, k1: i64, force: &[i32]) -> i64 {
+    if k1 <= 0 {
+        return i64::MAX;
+    }
+    let mut worst = 0i128;
+    for (i, &f) in force.iter().enumerate().filter(|&(_, &f)| f != 0) {
+        let s_max = ((i as i128 + 1) << shift) - 1;
+        let n2 = (((s_max + 1) << frac) / k1 as i128 + 2) << frac;
+        let d = (n2 as u128).isqrt() as i128 + 1;
+        worst = worst.max((((f as i128).abs() * d) >> frac) + 1);
+    }
+    worst.min(i64::MAX as i128) as i64
 }
 
 impl<'a> Consts<'a> {
@@ -75,6 +99,11 @@ impl<'a> Consts<'a> {
         if !r.xs.iter().chain(r.ys).all(|&c| (c as i64).abs() < b) {
             return None;
         }
+        // The heat terms round(g t) with g <= 1 and no temperature at i32::MIN stay within
+        // |t| <= i32::MAX; the force terms within `force_bound`. Then no term saturates,
+        // nor does the negation of a force term.
+        let heat_safe = !r.heat || (r.bell_peak <= 1 << r.frac && !r.ts.contains(&i32::MIN));
+        let force_safe = !r.force || r.force_bound <= i32::MAX as i64;
         Some(Consts {
             frac: r.frac,
             inv_d2: r.inv_d2 as i64,
@@ -84,6 +113,7 @@ impl<'a> Consts<'a> {
             force: r.force,
             shift: r.frac - r.table_bits,
             cap: r.bell.len() as i64 - 1,
+            terms_safe: heat_safe && force_safe,
             bell: r.bell,
             force_t: r.force_t,
             xs: r.xs,
@@ -110,7 +140,13 @@ impl<'a> Consts<'a> {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: `new` checked the CPU's features; the asserts bound every access.
-            unsafe { imp::pairs(self, i, lo, hi, win) }
+            unsafe {
+                if self.terms_safe {
+                    imp::pairs::<false>(self, i, lo, hi, win)
+                } else {
+                    imp::pairs::<true>(self, i, lo, hi, win)
+                }
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
@@ -127,7 +163,7 @@ mod imp {
 
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(super) fn pairs(
+    pub(super) fn pairs<const CHECK: bool>(
         c: &Consts,
         i: usize,
         lo: usize,
@@ -224,12 +260,14 @@ mod imp {
             let gi = round_shr(mul_i32(g, ti), half, f);
             let fx = round_shr(mul_i32(fk, dx), half, f);
             let fy = round_shr(mul_i32(fk, dy), half, f);
-            // Where a narrowing (or the negation of a force term) would saturate.
-            let wide = _mm512_max_epi64(
-                _mm512_max_epi64(_mm512_abs_epi64(gj), _mm512_abs_epi64(gi)),
-                _mm512_max_epi64(_mm512_abs_epi64(fx), _mm512_abs_epi64(fy)),
-            );
-            flag |= _mm512_cmpgt_epi64_mask(wide, max);
+            if CHECK {
+                // Where a narrowing (or the negation of a force term) would saturate.
+                let wide = _mm512_max_epi64(
+                    _mm512_max_epi64(_mm512_abs_epi64(gj), _mm512_abs_epi64(gi)),
+                    _mm512_max_epi64(_mm512_abs_epi64(fx), _mm512_abs_epi64(fy)),
+                );
+                flag |= _mm512_cmpgt_epi64_mask(wide, max);
+            }
             if flag & m != 0 {
                 return (done(mh, mx, my), Some(j));
             }
@@ -253,5 +291,48 @@ mod imp {
             j += 8;
         }
         (done(mh, mx, my), None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::num::{Real, I16F16};
+    use crate::particle::kernel_table::KernelTables;
+    use crate::particle::kernels::{inv_square, scaled_dist2};
+    use crate::rng::Stream;
+
+    /// No pair within the coordinate bound gives a force term beyond `force_bound`: offsets
+    /// over every scale from the centre (where f is largest) to past D1, for ranges D1 from
+    /// a few raw units up, exact and coarse tables.
+    #[test]
+    fn force_bound_is_sound() {
+        type N = I16F16;
+        let mut rng = Stream::new(5, 9);
+        for (num, den) in [(267, 10000), (2, 100), (8, 100), (1, 2), (3, 1)] {
+            for bits in [16u32, 10, 6] {
+                let d1 = N::ratio(num, den);
+                let t = KernelTables::with_bits(d1, bits);
+                let k1 = inv_square(d1);
+                let (_, _, force) = t.columns().expect("a table");
+                let raw: Vec<i32> = force.iter().map(|f| f.to_bits()).collect();
+                let bound = super::force_bound(16, 16 - bits, k1.to_bits() as i64, &raw);
+                let mut seen = 0i64;
+                for _ in 0..40_000 {
+                    // |d| up to 2 D1, on a log scale down to a raw unit.
+                    let scale = d1.mul_ratio(2, 1 << rng.below(16));
+                    let (dx, dy) = (rng.range(scale.neg(), scale), rng.range(scale.neg(), scale));
+                    let f = t.force(scaled_dist2(dx, dy, k1));
+                    for d in [dx, dy] {
+                        let term = (f.mul(d).to_bits() as i64).abs();
+                        assert!(term <= bound, "D1={d1:?} bits={bits}: {term} > {bound}");
+                        seen = seen.max(term);
+                    }
+                }
+                assert!(
+                    seen > 0 && bound <= i32::MAX as i64,
+                    "D1={d1:?}: {seen} {bound}"
+                );
+            }
+        }
     }
 }

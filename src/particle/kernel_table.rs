@@ -9,7 +9,7 @@
 
 use crate::num::Real;
 use crate::particle::kernels::bell;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// The most bits a table may have (2^16 entries per kernel).
 pub const MAX_BITS: u32 = 16;
@@ -21,6 +21,12 @@ pub struct KernelTables<N: Real> {
     bell: Arc<[N]>,
     /// f_0(d)/d with d = D1 sqrt(s), the factor of the offset in eq. (11); empty: direct.
     force: Arc<[N]>,
+    /// The largest |entry| of each table (zeros without one): the vector kernel's bound on
+    /// its terms.
+    peaks: (N, N),
+    /// The vector kernel's bound on its force terms, for the key it was computed for
+    /// (`vector_bound`): once per run, as the tables never change.
+    vector_bound: Arc<OnceLock<(i64, i64)>>,
     d1: N,
 }
 
@@ -62,6 +68,8 @@ impl<N: Real> KernelTables<N> {
             bits: 0,
             bell: Arc::from(Vec::new()),
             force: Arc::from(Vec::new()),
+            peaks: (N::ZERO, N::ZERO),
+            vector_bound: Arc::default(),
             d1,
         }
     }
@@ -85,8 +93,11 @@ impl<N: Real> KernelTables<N> {
             .map(|i| force_over_d(at(i), d1))
             .chain([N::ZERO])
             .collect();
+        let peak = |t: &[N]| t.iter().fold(N::ZERO, |m, v| m.max(v.abs()));
         KernelTables {
             bits,
+            peaks: (peak(&bell_t), peak(&force_t)),
+            vector_bound: Arc::default(),
             bell: Arc::from(bell_t),
             force: Arc::from(force_t),
             d1,
@@ -102,6 +113,20 @@ impl<N: Real> KernelTables<N> {
     /// `None` for per-pair kernels: what the vector neighbour kernel reads.
     pub fn columns(&self) -> Option<(u32, &[N], &[N])> {
         (!self.bell.is_empty()).then_some((self.bits, &self.bell[..], &self.force[..]))
+    }
+
+    /// The largest |g| and |f_0(d)/d| in the tables (zeros without tables).
+    pub fn peaks(&self) -> (N, N) {
+        self.peaks
+    }
+
+    /// `compute(key)`, kept from the first call for that key (the vector kernel's bound on
+    /// its force terms, keyed by the 1/D1² it holds for).
+    pub fn vector_bound(&self, key: i64, compute: impl Fn(i64) -> i64) -> i64 {
+        match self.vector_bound.get_or_init(|| (key, compute(key))) {
+            &(k, b) if k == key => b,
+            _ => compute(key),
+        }
     }
 
     /// Cells per kernel over [0, 1) (0: direct).
