@@ -361,6 +361,9 @@ pub(crate) mod imp {
         let zero = _mm512_setzero_si512();
         let (mut ax, mut ay) = (zero, zero);
         let mut bad: __mmask8 = 0;
+        let one = _mm512_set1_epi64(1);
+        let half_of =
+            |d: __m512i| _mm512_mask_sub_epi64(half, _mm512_cmplt_epi64_mask(d, zero), half, one);
         for (range, negative) in [(0..v.positive, false), (v.positive..n, true)] {
             // Σ round(|c| dy) and Σ round(|c| dx) over the group; its sign comes last.
             let (mut sx, mut sy) = (zero, zero);
@@ -382,8 +385,10 @@ pub(crate) mod imp {
                 }
                 let (q, big) = tail_quotient(seeds, _mm512_set1_epi64(v.gabs[k]), two_f, n2);
                 let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
-                let rx = round_shr(mul_i32(c, dy), half, f);
-                let ry = round_shr(mul_i32(c, dx), half, f);
+                // round_shr with the sign of c d read off d (c >= 0; with c = 0 the
+                // product's rounding is 0 either way): a compare, not a shift of the product.
+                let rx = _mm512_srav_epi64(_mm512_add_epi64(mul_i32(c, dy), half_of(dy)), f);
+                let ry = _mm512_srav_epi64(_mm512_add_epi64(mul_i32(c, dx), half_of(dx)), f);
                 if CHECK {
                     let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
                     bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);

@@ -518,6 +518,7 @@ fn vector_consts<'a, N: Real>(
             k.tables
                 .vector_bound(k1, |k1| avx512::force_bound(N::FRAC_BITS, shift, k1, force))
         },
+        nonnegative: k.tables.nonnegative(),
         bell: N::raw32(bell)?,
         force_t: N::raw32(force)?,
         xs: N::raw32(xs)?,

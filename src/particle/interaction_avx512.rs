@@ -25,6 +25,8 @@ pub struct Consts<'a> {
     cap: i64,
     /// No term can saturate (see `new`): the kernel leaves out those checks.
     terms_safe: bool,
+    /// No table entry is negative: a term's sign is its other factor's.
+    nonnegative: bool,
     bell: &'a [i32],
     force_t: &'a [i32],
     xs: &'a [i32],
@@ -52,6 +54,7 @@ pub struct Raw<'a> {
     /// The largest |entry| of the bell table, and `force_bound` of the force table.
     pub bell_peak: i32,
     pub force_bound: i64,
+    pub nonnegative: bool,
     pub bell: &'a [i32],
     pub force_t: &'a [i32],
     pub xs: &'a [i32],
@@ -114,6 +117,7 @@ impl<'a> Consts<'a> {
             shift: r.frac - r.table_bits,
             cap: r.bell.len() as i64 - 1,
             terms_safe: heat_safe && force_safe,
+            nonnegative: r.nonnegative,
             bell: r.bell,
             force_t: r.force_t,
             xs: r.xs,
@@ -141,10 +145,11 @@ impl<'a> Consts<'a> {
         {
             // SAFETY: `new` checked the CPU's features; the asserts bound every access.
             unsafe {
-                if self.terms_safe {
-                    imp::pairs::<false>(self, i, lo, hi, win)
-                } else {
-                    imp::pairs::<true>(self, i, lo, hi, win)
+                match (self.terms_safe, self.nonnegative) {
+                    (true, true) => imp::pairs::<false, true>(self, i, lo, hi, win),
+                    (true, false) => imp::pairs::<false, false>(self, i, lo, hi, win),
+                    (false, true) => imp::pairs::<true, true>(self, i, lo, hi, win),
+                    (false, false) => imp::pairs::<true, false>(self, i, lo, hi, win),
                 }
             }
         }
@@ -163,7 +168,7 @@ mod imp {
 
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(super) fn pairs<const CHECK: bool>(
+    pub(super) fn pairs<const CHECK: bool, const UNSIGNED: bool>(
         c: &Consts,
         i: usize,
         lo: usize,
@@ -183,6 +188,10 @@ mod imp {
         let max = _mm512_set1_epi64(i32::MAX as i64);
         let zero = _mm512_setzero_si512();
         let (mut mh, mut mx, mut my) = (zero, zero, zero);
+        let one = _mm512_set1_epi64(1);
+        let half_of =
+            |d: __m512i| _mm512_mask_sub_epi64(half, _mm512_cmplt_epi64_mask(d, zero), half, one);
+        let half_ti = half_of(ti);
         let done = |mh, mx, my| {
             [
                 _mm512_reduce_add_epi64(mh),
@@ -256,10 +265,20 @@ mod imp {
             } else {
                 zero
             };
-            let gj = round_shr(mul_i32(g, tj), half, f);
-            let gi = round_shr(mul_i32(g, ti), half, f);
-            let fx = round_shr(mul_i32(fk, dx), half, f);
-            let fy = round_shr(mul_i32(fk, dy), half, f);
+            // round_shr; with tables >= 0 the product's sign is read off the other factor
+            // (a compare on another port than the shift; with a zero entry the rounding of
+            // 0 is 0 either way).
+            let round = |g: __m512i, t: __m512i, ht: __m512i| {
+                if UNSIGNED {
+                    _mm512_srav_epi64(_mm512_add_epi64(mul_i32(g, t), ht), f)
+                } else {
+                    round_shr(mul_i32(g, t), half, f)
+                }
+            };
+            let gj = round(g, tj, half_of(tj));
+            let gi = round(g, ti, half_ti);
+            let fx = round(fk, dx, half_of(dx));
+            let fy = round(fk, dy, half_of(dy));
             if CHECK {
                 // Where a narrowing (or the negation of a force term) would saturate.
                 let wide = _mm512_max_epi64(

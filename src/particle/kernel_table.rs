@@ -24,6 +24,9 @@ pub struct KernelTables<N: Real> {
     /// The largest |entry| of each table (zeros without one): the vector kernel's bound on
     /// its terms.
     peaks: (N, N),
+    /// No entry is negative (the kernel's rounding then reads the sign off the other
+    /// factor).
+    nonnegative: bool,
     /// The vector kernel's bound on its force terms, for the key it was computed for
     /// (`vector_bound`): once per run, as the tables never change.
     vector_bound: Arc<OnceLock<(i64, i64)>>,
@@ -69,6 +72,7 @@ impl<N: Real> KernelTables<N> {
             bell: Arc::from(Vec::new()),
             force: Arc::from(Vec::new()),
             peaks: (N::ZERO, N::ZERO),
+            nonnegative: true,
             vector_bound: Arc::default(),
             d1,
         }
@@ -97,6 +101,7 @@ impl<N: Real> KernelTables<N> {
         KernelTables {
             bits,
             peaks: (peak(&bell_t), peak(&force_t)),
+            nonnegative: bell_t.iter().chain(&force_t).all(|v| *v >= N::ZERO),
             vector_bound: Arc::default(),
             bell: Arc::from(bell_t),
             force: Arc::from(force_t),
@@ -118,6 +123,11 @@ impl<N: Real> KernelTables<N> {
     /// The largest |g| and |f_0(d)/d| in the tables (zeros without tables).
     pub fn peaks(&self) -> (N, N) {
         self.peaks
+    }
+
+    /// Whether no entry of either table is negative.
+    pub fn nonnegative(&self) -> bool {
+        self.nonnegative
     }
 
     /// `compute(key)`, kept from the first call for that key (the vector kernel's bound on
