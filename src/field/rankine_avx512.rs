@@ -190,7 +190,7 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod imp {
     use super::Wide;
-    use crate::num::lanes::{mul_i32, mul_u32, round_shr};
+    use crate::num::lanes::{mul_i32, mul_u32, round_shr, shl_var, shr_var};
     use crate::num::recip::{SEED_AT, SEED_DROP};
     use std::arch::x86_64::*;
 
@@ -229,6 +229,13 @@ pub(crate) mod imp {
         _mm512_maskz_permutex2var_epi32(0x5555, lo, idx, hi)
     }
 
+    /// `lookup` with the upper dwords left as they fall (for an operand only multiplied).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn lookup_low((lo, hi): (__m512i, __m512i), idx: __m512i) -> __m512i {
+        _mm512_permutex2var_epi32(lo, idx, hi)
+    }
+
     /// The tail's k of `num::recip::tail_quotient` in each lane, for g <= 2^31 and d >= 1
     /// with sh = 94 - 2F - lz >= 1 (d >= 2^(F-1) outside a core does it), and the lanes
     /// whose k reaches 2^31 (the caller's saturation, left to the scalar rules). Lanes with
@@ -242,10 +249,11 @@ pub(crate) mod imp {
         d: __m512i,
     ) -> (__m512i, __mmask8) {
         let lz = _mm512_lzcnt_epi64(d);
-        let dn = _mm512_srli_epi64::<33>(_mm512_sllv_epi64(d, lz));
+        let dn = _mm512_srli_epi64::<33>(shl_var(d, lz));
         let idx = _mm512_and_si512(_mm512_srli_epi64::<25>(dn), _mm512_set1_epi64(31));
         let t = _mm512_and_si512(dn, _mm512_set1_epi64((1 << 25) - 1));
-        let drop = _mm512_srli_epi64::<25>(mul_u32(lookup(seeds.drop, idx), t));
+        // The drop is only multiplied (its low dwords): no need to clear the others.
+        let drop = _mm512_srli_epi64::<25>(mul_u32(lookup_low(seeds.drop, idx), t));
         let v0 = _mm512_sub_epi64(lookup(seeds.at, idx), drop);
         // Unsigned: the seed is below 2^61 / e. e v0 as dn v0 + v0 (else LLVM splits the
         // 32x32 product of dn + 1 into two).
@@ -255,7 +263,7 @@ pub(crate) mod imp {
         let v = _mm512_add_epi64(v0, _mm512_srli_epi64::<31>(c));
         // sh - 1 = 93 - 2F - lz.
         let sh1 = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(93), two_f), lz);
-        let p = _mm512_srlv_epi64(mul_u32(g, v), sh1);
+        let p = shr_var(mul_u32(g, v), sh1);
         let q = _mm512_srli_epi64::<1>(_mm512_add_epi64(p, _mm512_set1_epi64(1)));
         let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
         (q, big)

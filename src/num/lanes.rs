@@ -57,3 +57,42 @@ pub fn mul_u32(a: __m512i, b: __m512i) -> __m512i {
     }
     r
 }
+
+/// `_mm512_sllv_epi64` (vpsllvq: counts above 63 give 0). Through the intrinsic LLVM adds
+/// a compare and a mask to keep that rule for counts it cannot bound.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub fn shl_var(a: __m512i, count: __m512i) -> __m512i {
+    let r: __m512i;
+    // SAFETY: a register-only instruction of a feature this function requires.
+    unsafe {
+        std::arch::asm!(
+            "vpsllvq {r}, {a}, {c}",
+            r = lateout(zmm_reg) r,
+            a = in(zmm_reg) a,
+            c = in(zmm_reg) count,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    r
+}
+
+/// `_mm512_srlv_epi64` (vpsrlvq: counts above 63 give 0), as `shl_var`.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub fn shr_var(a: __m512i, count: __m512i) -> __m512i {
+    let r: __m512i;
+    // SAFETY: a register-only instruction of a feature this function requires.
+    unsafe {
+        std::arch::asm!(
+            "vpsrlvq {r}, {a}, {c}",
+            r = lateout(zmm_reg) r,
+            a = in(zmm_reg) a,
+            c = in(zmm_reg) count,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    r
+}
