@@ -111,6 +111,18 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
             counts.push(worker + here);
         }
         assert_eq!(counts[0], counts[1], "case {case}: saturations");
+        // The same count whichever threads run the chunks, the calling one included.
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (worker, here) = pool.install(|| {
+                let (mut sorted, mut got) = (Sorted::new(), Sums::new());
+                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, &mut sorted, &mut got))
+            });
+            assert_eq!(worker + here, counts[0], "case {case}, {threads} threads");
+        }
         let want_sats = counts[0];
         vector::set_enabled(true);
         if want_sats > 0 {

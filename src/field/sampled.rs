@@ -49,7 +49,7 @@ impl<N: Real> SampledField<N> {
             .zip(self.vy.par_chunks_mut(nx))
             .enumerate()
             .map(|(j, (rx, ry))| {
-                sat::measure(|| {
+                sat::isolate(|| {
                     let y = h.mul(N::from_int(j as i64));
                     for i in 0..nx {
                         let x = h.mul(N::from_int(i as i64));

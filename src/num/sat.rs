@@ -2,7 +2,7 @@
 //!
 //! Every arithmetic operation of the simulation saturates instead of wrapping or panicking
 //! (see ARCHITECTURE.md, "Overflow policy"), and each saturation is counted here. The counter
-//! is per thread: a pass that runs on rayon's workers measures each chunk with [`measure`] on
+//! is per thread: a pass that runs on rayon's workers measures each chunk with [`isolate`] on
 //! the thread that runs it and adds the totals back on the calling thread, so the count is
 //! exact and independent of the thread count (addition of integers is associative).
 
@@ -36,4 +36,15 @@ pub fn measure<R>(f: impl FnOnce() -> R) -> (R, u64) {
     let before = total();
     let r = f();
     (r, total().wrapping_sub(before))
+}
+
+/// `measure` for a chunk of a parallel pass, whose count the caller adds back: the count
+/// leaves this thread's total. Else a chunk that rayon runs on the calling thread itself
+/// (inside `ThreadPool::install`, or with one thread) would be counted twice.
+pub fn isolate<R>(f: impl FnOnce() -> R) -> (R, u64) {
+    let before = total();
+    let r = f();
+    let n = total().wrapping_sub(before);
+    COUNT.with(|c| c.set(before));
+    (r, n)
 }

@@ -171,7 +171,7 @@ pub fn neighbour_sums<N: Real>(
         .zip(out.fy.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, ((h, fx), fy))| {
-            sat::measure(|| {
+            sat::isolate(|| {
                 for o in 0..h.len() {
                     let i = c * CHUNK + o;
                     let r = sums_for(ps, k, want, i, near);
@@ -328,7 +328,7 @@ pub fn grid_sums<N: Real>(
         .par_iter_mut()
         .enumerate()
         .map(|(c, w)| {
-            sat::measure(|| {
+            sat::isolate(|| {
                 let a = c * CHUNK;
                 let b = (a + CHUNK).min(n);
                 let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
@@ -427,7 +427,7 @@ fn trim_width<N: Real>(
         return None;
     }
     // These probes are not rules of the simulation: their saturations are not counted.
-    let (ok, _) = sat::measure(|| {
+    let (ok, _) = sat::isolate(|| {
         let probe = w.sub(w.mul_ratio(1, 64));
         let three = w.mul_ratio(3, 1);
         let fine = |inv: N| {

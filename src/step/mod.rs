@@ -220,7 +220,7 @@ impl<N: Real> Engine<N> {
                 .zip(e.scratch.field_y.par_chunks_mut(interaction::CHUNK))
                 .enumerate()
                 .map(|(c, (fx, fy))| {
-                    sat::measure(|| {
+                    sat::isolate(|| {
                         let a = c * interaction::CHUNK;
                         let (xs, ys) = (&ps.x[a..a + fx.len()], &ps.y[a..a + fx.len()]);
                         match sampled {

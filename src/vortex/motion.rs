@@ -35,7 +35,7 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
         .zip(vy.par_iter_mut())
         .enumerate()
         .map(|(i, (ox, oy))| {
-            sat::measure(|| {
+            sat::isolate(|| {
                 let (fx, fy) = view.velocity_at(view.x[i], view.y[i], Some(i));
                 let mut uy = fy.add(wind.1);
                 if let Some(b) = &buoy {
