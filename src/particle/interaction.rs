@@ -195,6 +195,8 @@ pub struct Sorted<N: Real> {
     pub temp: Vec<N>,
     windows: Vec<Window<N>>,
     total: Vec<[N::Acc; 3]>,
+    /// Each particle's place in the cell order.
+    rank: Vec<u32>,
 }
 
 impl<N: Real> Default for Sorted<N> {
@@ -211,6 +213,7 @@ impl<N: Real> Sorted<N> {
             temp: Vec::new(),
             windows: Vec::new(),
             total: Vec::new(),
+            rank: Vec::new(),
         }
     }
 }
@@ -287,9 +290,10 @@ fn both_ways<N: Real>(
 /// and adds its terms to both particles: the kernels depend on d² only, and the offsets are
 /// exact negatives of each other (checked; a saturated offset, which would break that, takes
 /// the two directions separately), so the terms are those of the two directed pairs. Chunks
-/// of positions run in parallel into their own windows, which are then added in chunk order;
-/// with exact (integer) sums the result is the same at any thread count. The positions are
-/// the grid's cell order; results are written back in particle order. Runs are cut to the
+/// of positions run in parallel into their own windows; each chunk of the totals then adds
+/// the windows that reach it, also in parallel: with exact (integer) sums neither order can
+/// change a bit, at any thread count. The positions are copied into the grid's cell order
+/// and the results read back in particle order, in parallel chunks too. Runs are cut to the
 /// candidates within a cell's width in x where `trim_width` shows it changes nothing, and
 /// the 32-bit formats run the pair loop as the AVX-512 kernel (`interaction_avx512`), which
 /// hands any group with a saturating lane back to `both_ways`.
@@ -303,14 +307,21 @@ pub fn grid_sums<N: Real>(
 ) -> u64 {
     let order = grid.order();
     let n = order.len();
-    sorted.x.clear();
-    sorted.y.clear();
-    sorted.temp.clear();
-    for &i in order {
-        sorted.x.push(ps.x[i as usize]);
-        sorted.y.push(ps.y[i as usize]);
-        sorted.temp.push(ps.temp[i as usize]);
+    for c in [&mut sorted.x, &mut sorted.y, &mut sorted.temp] {
+        c.resize(n, N::ZERO);
     }
+    sorted
+        .x
+        .par_chunks_mut(CHUNK)
+        .zip(sorted.y.par_chunks_mut(CHUNK))
+        .zip(sorted.temp.par_chunks_mut(CHUNK))
+        .zip(order.par_chunks(CHUNK))
+        .for_each(|(((x, y), t), o)| {
+            for (k, &i) in o.iter().enumerate() {
+                let i = i as usize;
+                (x[k], y[k], t[k]) = (ps.x[i], ps.y[i], ps.temp[i]);
+            }
+        });
     let (xs, ys, ts) = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
     let chunks = n.div_ceil(CHUNK);
     if sorted.windows.len() < chunks {
@@ -379,31 +390,61 @@ pub fn grid_sums<N: Real>(
             .1
         })
         .sum();
-    sorted.total.clear();
+    // Each chunk of positions adds the windows that reach it (its own and its
+    // predecessors', in any order: the sums are exact), in parallel.
     sorted.total.resize(n, [N::ACC_ZERO; 3]);
-    for w in &sorted.windows[..chunks] {
-        let end = (w.from + w.h.len()).min(n);
-        for (o, t) in sorted.total[w.from..end].iter_mut().enumerate() {
-            t[0] = N::acc_merge(t[0], w.h[o]);
-            t[1] = N::acc_merge(t[1], w.fx[o]);
-            t[2] = N::acc_merge(t[2], w.fy[o]);
-        }
-        for (t, o) in sorted.total[w.from..].iter_mut().zip(&w.own) {
-            for q in 0..3 {
-                t[q] = N::acc_merge(t[q], o[q]);
+    let windows = &sorted.windows[..chunks];
+    sorted
+        .total
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, total)| {
+            let (a, b) = (c * CHUNK, c * CHUNK + total.len());
+            total.fill([N::ACC_ZERO; 3]);
+            for w in windows {
+                let (lo, hi) = (w.from.max(a), (w.from + w.h.len()).min(b));
+                for p in lo..hi {
+                    let (t, o) = (&mut total[p - a], p - w.from);
+                    t[0] = N::acc_merge(t[0], w.h[o]);
+                    t[1] = N::acc_merge(t[1], w.fx[o]);
+                    t[2] = N::acc_merge(t[2], w.fy[o]);
+                }
             }
-        }
+            for (t, o) in total.iter_mut().zip(&windows[c].own) {
+                for q in 0..3 {
+                    t[q] = N::acc_merge(t[q], o[q]);
+                }
+            }
+        });
+    // Back in particle order, by each particle's place in the cell order.
+    sorted.rank.resize(n, 0);
+    for (p, &i) in order.iter().enumerate() {
+        sorted.rank[i as usize] = p as u32;
     }
     out.heat.resize(n, N::ZERO);
     out.fx.resize(n, N::ZERO);
     out.fy.resize(n, N::ZERO);
-    for (p, &i) in order.iter().enumerate() {
-        let t = &sorted.total[p];
-        out.heat[i as usize] = N::acc_finish(t[0]);
-        out.fx[i as usize] = N::acc_finish(t[1]);
-        out.fy[i as usize] = N::acc_finish(t[2]);
-    }
-    sats
+    let (total, rank) = (&sorted.total, &sorted.rank);
+    let finish_sats = out
+        .heat
+        .par_chunks_mut(CHUNK)
+        .zip(out.fx.par_chunks_mut(CHUNK))
+        .zip(out.fy.par_chunks_mut(CHUNK))
+        .zip(rank.par_chunks(CHUNK))
+        .map(|(((h, fx), fy), r)| {
+            // Saturating a sum is counted, on whichever thread does it.
+            sat::isolate(|| {
+                for (k, &p) in r.iter().enumerate() {
+                    let t = &total[p as usize];
+                    h[k] = N::acc_finish(t[0]);
+                    fx[k] = N::acc_finish(t[1]);
+                    fy[k] = N::acc_finish(t[2]);
+                }
+            })
+            .1
+        })
+        .sum::<u64>();
+    sats + finish_sats
 }
 
 /// The width in x beyond which a candidate may be left out of a run, where that changes
