@@ -8,10 +8,11 @@
 //! velocity relaxes towards u + F dt (see `MotionClock`), and the age (counted in scene
 //! steps) advances on the last substep only.
 
-use crate::num::Real;
+use crate::num::{sat, Real};
 use crate::particle::interaction::Sums;
 use crate::scene::params::{MotionClock, ParticleP};
 use crate::state::Particles;
+use rayon::prelude::*;
 
 /// What the step's earlier passes computed for each particle.
 pub struct Inputs<'a, N: Real> {
@@ -23,8 +24,52 @@ pub struct Inputs<'a, N: Real> {
     pub force: bool,
 }
 
+/// Particles per parallel task.
+const CHUNK: usize = 4096;
+
+/// Advances every particle, in parallel chunks (each particle reads only its own state and
+/// inputs, so the chunks are independent); returns the saturations, counted per chunk.
 pub fn advance<N: Real>(
     ps: &mut Particles<N>,
+    k: &ParticleP<N>,
+    clock: &MotionClock<N>,
+    inp: &Inputs<N>,
+    age: bool,
+) -> u64 {
+    ps.x.par_chunks_mut(CHUNK)
+        .zip(ps.y.par_chunks_mut(CHUNK))
+        .zip(ps.vx.par_chunks_mut(CHUNK))
+        .zip(ps.vy.par_chunks_mut(CHUNK))
+        .zip(ps.temp.par_chunks_mut(CHUNK))
+        .zip(ps.age.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, (((((x, y), vx), vy), temp), ages))| {
+            let cols = Columns {
+                x,
+                y,
+                vx,
+                vy,
+                temp,
+                age: ages,
+            };
+            sat::isolate(|| advance_chunk(cols, c * CHUNK, k, clock, inp, age)).1
+        })
+        .sum()
+}
+
+/// One chunk's columns, from particle `base` on.
+struct Columns<'a, N> {
+    x: &'a mut [N],
+    y: &'a mut [N],
+    vx: &'a mut [N],
+    vy: &'a mut [N],
+    temp: &'a mut [N],
+    age: &'a mut [u32],
+}
+
+fn advance_chunk<N: Real>(
+    ps: Columns<N>,
+    base: usize,
     k: &ParticleP<N>,
     clock: &MotionClock<N>,
     inp: &Inputs<N>,
@@ -33,11 +78,12 @@ pub fn advance<N: Real>(
     let (dt, alpha, beta) = (clock.dt, clock.alpha, clock.beta);
     let (force_dt, subs) = (clock.force_dt, clock.substeps as i64);
     let cool = alpha != N::ONE;
-    for i in 0..ps.len() {
-        let t = ps.temp[i];
+    for o in 0..ps.x.len() {
+        let i = base + o;
+        let t = ps.temp[o];
         // x(t+dt) = x(t) + v(t) dt
-        ps.x[i] = ps.x[i].add(ps.vx[i].mul(dt));
-        ps.y[i] = ps.y[i].add(ps.vy[i].mul(dt));
+        ps.x[o] = ps.x[o].add(ps.vx[o].mul(dt));
+        ps.y[o] = ps.y[o].add(ps.vy[o].mul(dt));
         let (mut ux, mut uy) = match inp.field {
             Some((fx, fy)) => (fx[i], fy[i]),
             None => (N::ZERO, N::ZERO),
@@ -51,20 +97,20 @@ pub fn advance<N: Real>(
         ux = ux.add(ax.mul(force_dt));
         uy = uy.add(ay.mul(force_dt));
         if subs == 1 {
-            ps.vx[i] = ux;
-            ps.vy[i] = uy;
+            ps.vx[o] = ux;
+            ps.vy[o] = uy;
         } else {
             // Relaxation towards u + F dt at the rate 1/dt over the substep dt/k.
-            ps.vx[i] = ps.vx[i].add(ux.sub(ps.vx[i]).mul_ratio(1, subs));
-            ps.vy[i] = ps.vy[i].add(uy.sub(ps.vy[i]).mul_ratio(1, subs));
+            ps.vx[o] = ps.vx[o].add(ux.sub(ps.vx[o]).mul_ratio(1, subs));
+            ps.vy[o] = ps.vy[o].add(uy.sub(ps.vy[o]).mul_ratio(1, subs));
         }
         let mut nt = if cool { alpha.mul(t) } else { t };
         if let (true, Some(s)) = (inp.heat, inp.sums) {
             nt = nt.add(beta.mul(s.heat[i]));
         }
-        ps.temp[i] = nt;
+        ps.temp[o] = nt;
         if age {
-            ps.age[i] = ps.age[i].saturating_add(1);
+            ps.age[o] = ps.age[o].saturating_add(1);
         }
     }
 }

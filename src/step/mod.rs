@@ -276,7 +276,7 @@ impl<N: Real> Engine<N> {
             out.worker_sats += s;
         }
         let collisions = self.plan.has(Pass::Collisions);
-        self.timed(Pass::ParticleMotion, |e| {
+        if let Some(s) = self.timed(Pass::ParticleMotion, |e| {
             let ps = &mut e.world.particles;
             if collisions {
                 e.scratch.prev_x.clone_from(&ps.x);
@@ -293,8 +293,10 @@ impl<N: Real> Engine<N> {
                 heat: want.heat,
                 force: want.force,
             };
-            motion::advance(ps, &e.params.p, &e.params.motion, &inputs, last);
-        });
+            motion::advance(ps, &e.params.p, &e.params.motion, &inputs, last)
+        }) {
+            out.worker_sats += s;
+        }
         if let Some(d) = self.timed(Pass::VortexMotion, |e| {
             let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
             let fuels = &w.fuels;
