@@ -9,7 +9,11 @@
 //! bit for bit (tested). Cell coordinates are clamped to the grid, which keeps adjacency
 //! (clamping moves a coordinate by no more than it moves its neighbour's).
 
-use crate::num::Real;
+use crate::num::{sat, Real};
+use rayon::prelude::*;
+
+/// Points per parallel task.
+const CHUNK: usize = 4096;
 
 /// More cells than this and the cells are enlarged (still correct, just less selective).
 const MAX_CELLS: i64 = 1 << 22;
@@ -74,20 +78,37 @@ impl<N: Real> Grid<N> {
         v.mul(inv).floor_i64().clamp(0, n - 1)
     }
 
-    /// Sorts the points into cells (reusing the buffers).
+    /// Sorts the points into cells (reusing the buffers). The cells of the points and the
+    /// copies in and out of the sort run in parallel chunks; the counting sort itself is one
+    /// pass.
     pub fn build(&mut self, xs: &[N], ys: &[N]) {
         let cells = (self.nx * self.ny) as usize;
+        let inv = self.inv_cell.unwrap_or(N::ZERO);
+        let (nx, ny) = (self.nx, self.ny);
+        self.cell_of.resize(xs.len(), 0);
+        let (clamped, sats) = self
+            .cell_of
+            .par_chunks_mut(CHUNK)
+            .zip(xs.par_chunks(CHUNK).zip(ys.par_chunks(CHUNK)))
+            .map(|(cs, (xs, ys))| {
+                sat::isolate(|| {
+                    let mut clamped = false;
+                    for (c, (x, y)) in cs.iter_mut().zip(xs.iter().zip(ys)) {
+                        let (gx, gy) = (x.mul(inv).floor_i64(), y.mul(inv).floor_i64());
+                        clamped |= gx < 0 || gx >= nx || gy < 0 || gy >= ny;
+                        // As `coord` does, from the same single product (which counts its
+                        // saturation).
+                        *c = (gy.clamp(0, ny - 1) * nx + gx.clamp(0, nx - 1)) as u32;
+                    }
+                    clamped
+                })
+            })
+            .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1));
+        sat::add(sats);
+        self.clamped = clamped;
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        self.cell_of.clear();
-        let inv = self.inv_cell.unwrap_or(N::ZERO);
-        self.clamped = false;
-        for i in 0..xs.len() {
-            let (gx, gy) = (xs[i].mul(inv).floor_i64(), ys[i].mul(inv).floor_i64());
-            self.clamped |= gx < 0 || gx >= self.nx || gy < 0 || gy >= self.ny;
-            // As `coord` does, from the same single product (which counts its saturation).
-            let c = gy.clamp(0, self.ny - 1) * self.nx + gx.clamp(0, self.nx - 1);
-            self.cell_of.push(c as u32);
+        for &c in &self.cell_of {
             self.start[c as usize + 1] += 1;
         }
         for c in 0..cells {
@@ -105,13 +126,24 @@ impl<N: Real> Grid<N> {
         }
         // Each cell by x, ties by index: a total order, so the result is deterministic (and
         // the same whichever thread sorts which cells).
-        self.keyed.clear();
+        self.keyed.resize(xs.len(), (N::ZERO, 0));
         self.keyed
-            .extend(self.order.iter().map(|&i| (xs[i as usize], i)));
+            .par_chunks_mut(CHUNK)
+            .zip(self.order.par_chunks(CHUNK))
+            .for_each(|(k, o)| {
+                for (k, &i) in k.iter_mut().zip(o) {
+                    *k = (xs[i as usize], i);
+                }
+            });
         sort_cells(&mut self.keyed, &self.start, 0, cells);
-        for (o, &(_, i)) in self.order.iter_mut().zip(&self.keyed) {
-            *o = i;
-        }
+        self.order
+            .par_chunks_mut(CHUNK)
+            .zip(self.keyed.par_chunks(CHUNK))
+            .for_each(|(o, k)| {
+                for (o, &(_, i)) in o.iter_mut().zip(k) {
+                    *o = i;
+                }
+            });
     }
 
     /// Whether every point of the last build lay on the grid (none clamped): then points of
