@@ -68,17 +68,18 @@ pub struct Raw<'a> {
 /// n2 < (floor((s_max + 1) 2^F / k1) + 2) 2^F and |d| <= sqrt(n2); `shift` is F less the
 /// table's bits. Near the centre f is large but d small: their product stays near the bell.
 pub fn force_bound(frac: u32, shift: u32, k1: i64, force: &[i32]) -> i64 {
-    if k1 <= 0 {
+    if k1 <= 0 || frac > 17 || shift > frac {
         return i64::MAX;
     }
-    let mut worst = 0i128;
+    // In u64: s_max < 2^18, so n2 < 2^(2F+19) <= 2^53, d < 2^27 and |f| d < 2^58.
+    let mut worst = 0u64;
     for (i, &f) in force.iter().enumerate().filter(|&(_, &f)| f != 0) {
-        let s_max = ((i as i128 + 1) << shift) - 1;
-        let n2 = (((s_max + 1) << frac) / k1 as i128 + 2) << frac;
-        let d = (n2 as u128).isqrt() as i128 + 1;
-        worst = worst.max((((f as i128).abs() * d) >> frac) + 1);
+        let s_max = ((i as u64 + 1) << shift) - 1;
+        let n2 = (((s_max + 1) << frac) / k1 as u64 + 2) << frac;
+        let d = n2.isqrt() + 1;
+        worst = worst.max(((f.unsigned_abs() as u64 * d) >> frac) + 1);
     }
-    worst.min(i64::MAX as i128) as i64
+    worst.min(i64::MAX as u64) as i64
 }
 
 impl<'a> Consts<'a> {

@@ -8,7 +8,8 @@
 //! default, for the accuracy study: each cell holds the kernel at the cell's centre.
 
 use crate::num::Real;
-use crate::particle::kernels::bell;
+use crate::particle::interaction_avx512::force_bound;
+use crate::particle::kernels::{bell, inv_square};
 use std::sync::{Arc, OnceLock};
 
 /// The most bits a table may have (2^16 entries per kernel).
@@ -27,8 +28,8 @@ pub struct KernelTables<N: Real> {
     /// No entry is negative (the kernel's rounding then reads the sign off the other
     /// factor).
     nonnegative: bool,
-    /// The vector kernel's bound on its force terms, for the key it was computed for
-    /// (`vector_bound`): once per run, as the tables never change.
+    /// The vector kernel's bound on its force terms and the 1/D1² (raw) it holds for: made
+    /// with the tables for D1's (`vector_bound` computes it for another on demand).
     vector_bound: Arc<OnceLock<(i64, i64)>>,
     d1: N,
 }
@@ -98,11 +99,19 @@ impl<N: Real> KernelTables<N> {
             .chain([N::ZERO])
             .collect();
         let peak = |t: &[N]| t.iter().fold(N::ZERO, |m, v| m.max(v.abs()));
+        // The vector kernel's bound for the 1/D1² the parameters derive from D1, made here
+        // (about a millisecond for 2^16 cells) rather than in the first step.
+        let vector_bound = Arc::new(OnceLock::new());
+        let k1 = inv_square(d1);
+        if let (Some(raw), Some(k1)) = (N::raw32(&force_t), N::raw32(std::slice::from_ref(&k1))) {
+            let (k1, shift) = (k1[0] as i64, N::FRAC_BITS - bits);
+            let _ = vector_bound.set((k1, force_bound(N::FRAC_BITS, shift, k1, raw)));
+        }
         KernelTables {
             bits,
             peaks: (peak(&bell_t), peak(&force_t)),
             nonnegative: bell_t.iter().chain(&force_t).all(|v| *v >= N::ZERO),
-            vector_bound: Arc::default(),
+            vector_bound,
             bell: Arc::from(bell_t),
             force: Arc::from(force_t),
             d1,
