@@ -52,15 +52,29 @@ impl<N: Real> Particles<N> {
     }
 
     /// Keeps the particles for which `keep[i]`, in order (stable, so ids stay sorted).
+    /// Keeps the particles whose `keep` is true, in order; the columns are compacted in
+    /// parallel (each is independent, and moving values does no arithmetic).
     pub fn retain(&mut self, keep: &[bool]) {
-        compact(&mut self.id, keep);
-        compact(&mut self.kind, keep);
-        compact(&mut self.x, keep);
-        compact(&mut self.y, keep);
-        compact(&mut self.vx, keep);
-        compact(&mut self.vy, keep);
-        compact(&mut self.temp, keep);
-        compact(&mut self.age, keep);
+        let Particles {
+            id,
+            kind,
+            x,
+            y,
+            vx,
+            vy,
+            temp,
+            age,
+        } = self;
+        rayon::scope(|s| {
+            s.spawn(|_| compact(id, keep));
+            s.spawn(|_| compact(kind, keep));
+            s.spawn(|_| compact(x, keep));
+            s.spawn(|_| compact(y, keep));
+            s.spawn(|_| compact(vx, keep));
+            s.spawn(|_| compact(vy, keep));
+            s.spawn(|_| compact(temp, keep));
+            compact(age, keep);
+        });
     }
 
     pub fn hash_into(&self, h: &mut StateHasher) {
