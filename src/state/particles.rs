@@ -65,16 +65,21 @@ impl<N: Real> Particles<N> {
             temp,
             age,
         } = self;
-        rayon::scope(|s| {
-            s.spawn(|_| compact(id, keep));
-            s.spawn(|_| compact(kind, keep));
-            s.spawn(|_| compact(x, keep));
-            s.spawn(|_| compact(y, keep));
-            s.spawn(|_| compact(vx, keep));
-            s.spawn(|_| compact(vy, keep));
-            s.spawn(|_| compact(temp, keep));
-            compact(age, keep);
-        });
+        // Nested joins (stack jobs: no allocation per step, as a scope's spawns would be).
+        rayon::join(
+            || {
+                rayon::join(
+                    || (compact(id, keep), compact(kind, keep)),
+                    || (compact(x, keep), compact(y, keep)),
+                )
+            },
+            || {
+                rayon::join(
+                    || (compact(vx, keep), compact(vy, keep)),
+                    || (compact(temp, keep), compact(age, keep)),
+                )
+            },
+        );
     }
 
     pub fn hash_into(&self, h: &mut StateHasher) {
