@@ -269,6 +269,41 @@ pub(crate) mod imp {
         (q, big)
     }
 
+    /// The constants both kernels start from, for F fractional bits.
+    struct Frame {
+        seeds: Seeds,
+        f: __m512i,
+        two_f: __m512i,
+        half: __m512i,
+        max: __m512i,
+        zero: __m512i,
+    }
+
+    impl Frame {
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        fn new(frac: u32) -> Frame {
+            Frame {
+                seeds: Seeds::load(),
+                f: _mm512_set1_epi64(frac as i64),
+                two_f: _mm512_set1_epi64(2 * frac as i64),
+                half: _mm512_set1_epi64(1 << (frac - 1)),
+                max: _mm512_set1_epi64(i32::MAX as i64),
+                zero: _mm512_setzero_si512(),
+            }
+        }
+    }
+
+    /// The scalar r2: the sum of the two squares, each rounded to F bits.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn rounded_r2(dx2: __m512i, dy2: __m512i, half: __m512i, f: __m512i) -> __m512i {
+        _mm512_add_epi64(
+            _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
+            _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
+        )
+    }
+
     /// See [`super::sum`] (whose bounds checks this relies on); `skip` is usize::MAX for
     /// none.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
@@ -283,12 +318,14 @@ pub(crate) mod imp {
         );
         let pxv = _mm512_set1_epi64(px as i64);
         let pyv = _mm512_set1_epi64(py as i64);
-        let seeds = Seeds::load();
-        let f = _mm512_set1_epi64(w.frac as i64);
-        let two_f = _mm512_set1_epi64(2 * w.frac as i64);
-        let half = _mm512_set1_epi64(1 << (w.frac - 1));
-        let max = _mm512_set1_epi64(i32::MAX as i64);
-        let zero = _mm512_setzero_si512();
+        let Frame {
+            seeds,
+            f,
+            two_f,
+            half,
+            max,
+            zero,
+        } = Frame::new(w.frac);
         let (mut ax, mut ay) = (zero, zero);
         let mut bad: __mmask8 = 0;
         let mut k = 0;
@@ -308,10 +345,7 @@ pub(crate) mod imp {
             let dy = _mm512_sub_epi64(pyv, ld(&w.y));
             let dx2 = mul_i32(dx, dx);
             let dy2 = mul_i32(dy, dy);
-            let r2 = _mm512_add_epi64(
-                _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
-                _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
-            );
+            let r2 = rounded_r2(dx2, dy2, half, f);
             let inside = _mm512_cmple_epi64_mask(r2, ld(&w.r2));
             // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(2F-1) there.
             let n2 = _mm512_add_epi64(dx2, dy2);
@@ -361,12 +395,14 @@ pub(crate) mod imp {
                 _mm512_cvtepi32_epi64(_mm256_loadu_si256(py.as_ptr().cast())),
             )
         };
-        let seeds = Seeds::load();
-        let f = _mm512_set1_epi64(w.frac as i64);
-        let two_f = _mm512_set1_epi64(2 * w.frac as i64);
-        let half = _mm512_set1_epi64(1 << (w.frac - 1));
-        let max = _mm512_set1_epi64(i32::MAX as i64);
-        let zero = _mm512_setzero_si512();
+        let Frame {
+            seeds,
+            f,
+            two_f,
+            half,
+            max,
+            zero,
+        } = Frame::new(w.frac);
         let (mut ax, mut ay) = (zero, zero);
         let mut bad: __mmask8 = 0;
         let one = _mm512_set1_epi64(1);
@@ -385,10 +421,7 @@ pub(crate) mod imp {
                 let outside = _mm512_cmpge_epi64_mask(n2, _mm512_set1_epi64(v.outside[k]));
                 if inside | outside != 0xff {
                     // A point near the core's edge: the rounded r2 decides.
-                    let r2 = _mm512_add_epi64(
-                        _mm512_srlv_epi64(_mm512_add_epi64(dx2, half), f),
-                        _mm512_srlv_epi64(_mm512_add_epi64(dy2, half), f),
-                    );
+                    let r2 = rounded_r2(dx2, dy2, half, f);
                     inside = _mm512_cmple_epi64_mask(r2, _mm512_set1_epi64(v.r2[k]));
                 }
                 let (q, big) = tail_quotient(seeds, _mm512_set1_epi64(v.gabs[k]), two_f, n2);

@@ -238,17 +238,15 @@ mod imp {
             // saturation).
             let s = scaled(k);
             flag |= _mm512_cmpgt_epi64_mask(s, max);
-            // SAFETY: cells are at most `cap`, the last index of both tables.
-            let g = if c.heat {
+            // The table entries at the cells of s (at most `cap`, the last index of both).
+            let gather = |t: &[i32], s: __m512i| {
+                // SAFETY: a cell is min(s >> shift, cap) with s >= 0, and both tables hold
+                // cap + 1 entries (checked in `new`).
                 unsafe {
-                    _mm512_cvtepi32_epi64(_mm512_i64gather_epi32::<4>(
-                        cell(s),
-                        c.bell.as_ptr().cast(),
-                    ))
+                    _mm512_cvtepi32_epi64(_mm512_i64gather_epi32::<4>(cell(s), t.as_ptr().cast()))
                 }
-            } else {
-                zero
             };
+            let g = if c.heat { gather(c.bell, s) } else { zero };
             let fk = if c.force {
                 let s1 = if c.same_range {
                     s
@@ -257,12 +255,7 @@ mod imp {
                     flag |= _mm512_cmpgt_epi64_mask(s1, max);
                     s1
                 };
-                unsafe {
-                    _mm512_cvtepi32_epi64(_mm512_i64gather_epi32::<4>(
-                        cell(s1),
-                        c.force_t.as_ptr().cast(),
-                    ))
-                }
+                gather(c.force_t, s1)
             } else {
                 zero
             };
