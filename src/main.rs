@@ -51,6 +51,10 @@ enum Cmd {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Replace an existing output that kaen did not write (never `/`, the home folder,
+        /// the working directory or a folder above it, or one that holds the input).
+        #[arg(long)]
+        force: bool,
     },
     /// Write one rendered frame of a scene at a step.
     Render {
@@ -62,6 +66,10 @@ enum Cmd {
         /// The PNG to write (default: runs/<scene name>/frame_<step>.png).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace an existing output that kaen did not write (never `/`, the home folder,
+        /// the working directory or a folder above it, or one that holds the input).
+        #[arg(long)]
+        force: bool,
     },
     /// Run the accuracy study of a ladder file (experiments/accuracy.toml): accuracy.csv and
     /// accuracy.png, errors against the f64 reference and time per step.
@@ -74,6 +82,10 @@ enum Cmd {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Replace an existing output that kaen did not write (never `/`, the home folder,
+        /// the working directory or a folder above it, or one that holds the input).
+        #[arg(long)]
+        force: bool,
     },
     /// Time per step against particles and vortices (experiments/scaling.toml): scaling.csv
     /// and the log-log scaling.png.
@@ -83,6 +95,10 @@ enum Cmd {
         /// Output directory (default: runs/<scene name>-scaling).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace an existing output that kaen did not write (never `/`, the home folder,
+        /// the working directory or a folder above it, or one that holds the input).
+        #[arg(long)]
+        force: bool,
     },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
@@ -101,6 +117,10 @@ fn run_failed(e: RunError) -> ExitCode {
         RunError::Io(e) => {
             eprintln!("kaen: cannot write outputs: {e}");
             ExitCode::from(1)
+        }
+        RunError::Refused(e) => {
+            eprintln!("kaen: {e}");
+            ExitCode::from(2)
         }
     }
 }
@@ -158,6 +178,7 @@ fn main() -> ExitCode {
             out,
             explain,
             quiet,
+            force,
         } => {
             let sc = match load(&common) {
                 Ok(s) => s,
@@ -179,6 +200,7 @@ fn main() -> ExitCode {
             let opts = RunOpts {
                 out: out.clone(),
                 progress: !quiet,
+                force,
             };
             match run::run(&sc, &opts) {
                 Ok(r) => {
@@ -196,7 +218,12 @@ fn main() -> ExitCode {
                 Err(e) => run_failed(e),
             }
         }
-        Cmd::Render { common, step, out } => {
+        Cmd::Render {
+            common,
+            step,
+            out,
+            force,
+        } => {
             let sc = match load(&common) {
                 Ok(s) => s,
                 Err(code) => return code,
@@ -213,7 +240,7 @@ fn main() -> ExitCode {
                     .join(&sc.name)
                     .join(format!("frame_{step:05}.png"))
             });
-            match run::render_one(&sc, step, &out) {
+            match run::render_one(&sc, step, &out, force) {
                 Ok(h) => {
                     println!(
                         "{}: frame at step {step}, hash {}, written to {}",
@@ -230,6 +257,7 @@ fn main() -> ExitCode {
             ladder,
             out,
             threads,
+            force,
         } => {
             if let Some(t) = threads {
                 if t == 0 || t > 1024 {
@@ -239,7 +267,7 @@ fn main() -> ExitCode {
                     .num_threads(t)
                     .build_global();
             }
-            match kaen::run::study::accuracy_study(&ladder, out) {
+            match kaen::run::study::accuracy_study(&ladder, out, force) {
                 Ok(rows) => {
                     println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
                     println!("|---|---|---|---|---|---|---|");
@@ -255,8 +283,8 @@ fn main() -> ExitCode {
                 Err(e) => run_failed(e),
             }
         }
-        Cmd::Scaling { ladder, out } => {
-            match kaen::run::scaling::scaling_study(&ladder, out) {
+        Cmd::Scaling { ladder, out, force } => {
+            match kaen::run::scaling::scaling_study(&ladder, out, force) {
                 Ok(points) => {
                     println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
                     println!("|---|---|---|---|---|");

@@ -26,6 +26,7 @@ fn golden_frame_hashes_of_campfire() {
         &RunOpts {
             out: out.clone(),
             progress: false,
+            force: false,
         },
     )
     .unwrap();
@@ -60,11 +61,12 @@ fn one_frame_equals_the_runs_frame() {
         &RunOpts {
             out: out.clone(),
             progress: false,
+            force: false,
         },
     )
     .unwrap();
     let png = out.join("single.png");
-    let h = render_one(&sc, 40, &png).unwrap();
+    let h = render_one(&sc, 40, &png, false).unwrap();
     assert_eq!(
         format!("{h:016x}"),
         r.summary["frames"][1]["hash"].as_str().unwrap()
@@ -87,6 +89,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
         &RunOpts {
             out: oa.clone(),
             progress: false,
+            force: false,
         },
     )
     .unwrap();
@@ -95,6 +98,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
         &RunOpts {
             out: ob.clone(),
             progress: false,
+            force: false,
         },
     )
     .unwrap();

@@ -41,6 +41,7 @@ fn summary_of(src: &str, tag: &str) -> serde_json::Value {
         &RunOpts {
             out: dir.clone(),
             progress: false,
+            force: false,
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));

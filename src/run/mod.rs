@@ -23,6 +23,9 @@ use traces::Traces;
 pub struct RunOpts {
     pub out: PathBuf,
     pub progress: bool,
+    /// Replace an existing folder that kaen did not write (never the protected ones: see
+    /// [`outdir`]).
+    pub force: bool,
 }
 
 #[derive(Debug)]
@@ -31,13 +34,15 @@ pub enum RunError {
     Scene(SceneError),
     /// Writing the outputs failed (exit status 1).
     Io(String),
+    /// The output path may not be written or replaced (exit status 2): see [`outdir`].
+    Refused(String),
 }
 
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Scene(e) => write!(f, "{e}"),
-            RunError::Io(e) => write!(f, "{e}"),
+            RunError::Io(e) | RunError::Refused(e) => write!(f, "{e}"),
         }
     }
 }
@@ -76,8 +81,10 @@ pub fn hash_only(scene: &Scene) -> Result<u64, SceneError> {
 }
 
 /// One frame at `step` (the scene's `[render]`, or its defaults): runs the steps, keeping
-/// the last `exposure` steps' streamlines, and writes the PNG; returns its hash.
-pub fn render_one(scene: &Scene, step: u64, out: &Path) -> Result<u64, RunError> {
+/// the last `exposure` steps' streamlines, and writes the PNG; returns its hash. An existing
+/// `out` is replaced only if it is a PNG kaen wrote, or with `force` (never a folder).
+pub fn render_one(scene: &Scene, step: u64, out: &Path, force: bool) -> Result<u64, RunError> {
+    outdir::check_file(out, force, plots::is_kaen_png)?;
     crate::with_numeric!(scene.numeric, N => {
         let params = Params::<N>::from_scene(scene).map_err(RunError::Scene)?;
         let opts = scene.render.clone().unwrap_or_else(|| crate::render::RenderOpts::default_for(scene));
@@ -121,32 +128,13 @@ fn run_typed<N: Real>(
     params: Params<N>,
     opts: &RunOpts,
 ) -> Result<RunResult, RunError> {
-    let out = &opts.out;
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(io(parent))?;
-    let leaf = out
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| scene.name.clone());
-    let partial = parent.join(format!("{leaf}.partial-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&partial);
-    let result = write_run::<N>(scene, params, &partial, opts.progress);
-    match result {
-        Ok(r) => {
-            if out.exists() {
-                std::fs::remove_dir_all(out).map_err(io(out))?;
-            }
-            std::fs::rename(&partial, out).map_err(io(out))?;
-            Ok(r)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&partial);
-            Err(e)
-        }
-    }
+    let guard = outdir::Guard {
+        force: opts.force,
+        inputs: vec![PathBuf::from(&scene.file)],
+    };
+    outdir::write_into(&opts.out, guard, |dir| {
+        write_run::<N>(scene, params, dir, opts.progress)
+    })
 }
 
 fn write_run<N: Real>(
@@ -327,5 +315,6 @@ fn write_run<N: Real>(
 
 mod figures;
 pub mod frames;
+pub mod outdir;
 pub mod scaling;
 pub mod study;

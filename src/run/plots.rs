@@ -210,12 +210,30 @@ pub fn draw(path: &Path, c: &Chart) -> Result<(), String> {
 }
 
 /// Encodes an RGB8 buffer.
+/// The `Software` text of the PNGs kaen writes: how `kaen render` knows a file it may
+/// overwrite.
+const SOFTWARE: &str = "kaen";
+
+/// Whether `path` is a PNG that [`write_png`] wrote (its `Software` chunk, which comes before
+/// the image data, within the first 4 KiB).
+pub fn is_kaen_png(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let read = std::fs::File::open(path).and_then(|f| f.take(4096).read_to_end(&mut head));
+    let chunk = [b"tEXtSoftware\0".as_slice(), SOFTWARE.as_bytes()].concat();
+    read.is_ok()
+        && head.starts_with(b"\x89PNG\r\n\x1a\n")
+        && head.windows(chunk.len()).any(|w| w == chunk.as_slice())
+}
+
 pub fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_compression(png::Compression::Best);
+    enc.add_text_chunk("Software".into(), SOFTWARE.into())
+        .map_err(|e| e.to_string())?;
     let mut wr = enc.write_header().map_err(|e| e.to_string())?;
     wr.write_image_data(rgb).map_err(|e| e.to_string())?;
     Ok(())

@@ -123,7 +123,11 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
     }
 }
 
-pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, RunError> {
+pub fn scaling_study(
+    path: &str,
+    out: Option<PathBuf>,
+    force: bool,
+) -> Result<Vec<Point>, RunError> {
     let (l, src): (Ladder, String) = super::study::read_ladder(path)?;
     let fail = |key: &str, msg: &str| super::study::bad_key(path, &src, key, msg.into());
     if !(l.density > 0.0 && l.density.is_finite()) {
@@ -146,6 +150,11 @@ pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, Run
         .join(&l.scene);
     let sc = scene::load_file(&scene_path.to_string_lossy()).map_err(RunError::Scene)?;
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-scaling", sc.name)));
+    let guard = super::outdir::Guard {
+        force,
+        inputs: vec![PathBuf::from(path), scene_path.clone()],
+    };
+    super::outdir::check(&out, &guard)?;
     let mut points = Vec::new();
     crate::with_numeric!(sc.numeric, N => {
         let p = Params::<N>::from_scene(&sc).map_err(RunError::Scene)?;
@@ -156,13 +165,19 @@ pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, Run
             points.push(measure(p.clone(), l.base_particles, v, l.density, l.steps));
         }
     });
-    std::fs::create_dir_all(&out).map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
-    let csv_path = out.join("scaling.csv");
+    let np = l.particles.len();
+    super::outdir::write_into(&out, guard, |dir| write_outputs(dir, &points, np))?;
+    Ok(points)
+}
+
+/// scaling.csv and scaling.png; the first `np` points vary particles, the rest vortices.
+fn write_outputs(dir: &Path, points: &[Point], np: usize) -> Result<(), RunError> {
+    let csv_path = dir.join("scaling.csv");
     let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", csv_path.display()));
     let mut w = csv::Writer::from_path(&csv_path).map_err(|e| io(&e))?;
     w.write_record(["particles", "vortices", "pass", "seconds_per_step"])
         .map_err(|e| io(&e))?;
-    for pt in &points {
+    for pt in points {
         w.write_record([
             pt.particles.to_string(),
             pt.vortices.to_string(),
@@ -181,7 +196,6 @@ pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, Run
         }
     }
     w.flush().map_err(|e| io(&e))?;
-    let np = l.particles.len();
     let series_of = |pts: &[Point], x: fn(&Point) -> f64, pass: Option<Pass>| -> Vec<(f64, f64)> {
         pts.iter()
             .map(|p| {
@@ -202,7 +216,7 @@ pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, Run
     };
     let (by_n, by_v) = points.split_at(np);
     draw(
-        &out.join("scaling.png"),
+        &dir.join("scaling.png"),
         &Chart {
             title: "Time per step against particles (fixed density) and vortices",
             x_label: "particles, or vortices x 1000",
@@ -252,6 +266,5 @@ pub fn scaling_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Point>, Run
             note: None,
         },
     )
-    .map_err(RunError::Io)?;
-    Ok(points)
+    .map_err(RunError::Io)
 }

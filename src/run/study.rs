@@ -2,7 +2,7 @@
 //! `accuracy.csv` and the error-versus-time plot `accuracy.png`.
 
 use super::plots::draw_pareto;
-use super::RunError;
+use super::{outdir, RunError};
 use crate::accuracy::{compare, ladder, reference, run_setting, Rungs};
 use crate::num::Numeric;
 use crate::scene::{self, SceneError};
@@ -93,7 +93,11 @@ pub const HEADER: [&str; 15] = [
 ];
 
 /// Runs the ladder; returns the rows written (for the README table).
-pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String>>, RunError> {
+pub fn accuracy_study(
+    path: &str,
+    out: Option<PathBuf>,
+    force: bool,
+) -> Result<Vec<Vec<String>>, RunError> {
     let (l, src): (Ladder, String) = read_ladder(path)?;
     let at = |k: &str| src.find(&format!("{k} =")).unwrap_or(0);
     if l.steps == 0 || l.steps > 100_000 {
@@ -168,6 +172,11 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
         .join(&l.scene);
     let sc = scene::load_file(&scene_path.to_string_lossy()).map_err(RunError::Scene)?;
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-accuracy", sc.name)));
+    let guard = outdir::Guard {
+        force,
+        inputs: vec![PathBuf::from(path), scene_path.clone()],
+    };
+    outdir::check(&out, &guard)?;
     let rungs = Rungs {
         numerics,
         substeps: l.substeps.clone(),
@@ -216,33 +225,23 @@ pub fn accuracy_study(path: &str, out: Option<PathBuf>) -> Result<Vec<Vec<String
             o.saturations.to_string(),
         ]);
     }
-    let partial = out.with_file_name(format!(
-        "{}.partial-{}",
-        out.file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", partial.display()));
-    std::fs::create_dir_all(&partial).map_err(|e| io(&e))?;
-    let mut w = csv::Writer::from_path(partial.join("accuracy.csv")).map_err(|e| io(&e))?;
-    w.write_record(HEADER).map_err(|e| io(&e))?;
-    for row in &rows {
-        w.write_record(row).map_err(|e| io(&e))?;
-    }
-    w.flush().map_err(|e| io(&e))?;
-    draw_pareto(
-        &partial.join("accuracy.png"),
-        &format!(
-            "{}: position error against time per step ({} steps; reference f64 dt/{})",
-            sc.name, l.steps, refs.substeps
-        ),
-        &points,
-    )
-    .map_err(RunError::Io)?;
-    if out.exists() {
-        std::fs::remove_dir_all(&out).map_err(|e| io(&e))?;
-    }
-    std::fs::rename(&partial, &out).map_err(|e| io(&e))?;
+    outdir::write_into(&out, guard, |dir| {
+        let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", dir.display()));
+        let mut w = csv::Writer::from_path(dir.join("accuracy.csv")).map_err(|e| io(&e))?;
+        w.write_record(HEADER).map_err(|e| io(&e))?;
+        for row in &rows {
+            w.write_record(row).map_err(|e| io(&e))?;
+        }
+        w.flush().map_err(|e| io(&e))?;
+        draw_pareto(
+            &dir.join("accuracy.png"),
+            &format!(
+                "{}: position error against time per step ({} steps; reference f64 dt/{})",
+                sc.name, l.steps, refs.substeps
+            ),
+            &points,
+        )
+        .map_err(RunError::Io)
+    })?;
     Ok(rows)
 }

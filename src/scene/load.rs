@@ -40,6 +40,14 @@ enum Check {
     Range(Decimal, Decimal),
 }
 
+/// A scene name that can name an output folder: a non-empty word of letters, digits, '-'
+/// and '_' (so never `.`, `..`, a path or a hidden name).
+fn is_folder_word(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 struct Cx<'a> {
     file: &'a str,
     src: &'a str,
@@ -287,10 +295,7 @@ impl<'a> Cx<'a> {
         let name = match &r.name {
             Some(n) => {
                 let s = n.get_ref().trim().to_string();
-                let ok = !s.is_empty()
-                    && s.chars()
-                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-                if !ok {
+                if !is_folder_word(&s) {
                     return Err(self.err_at(
                         n.span().start,
                         "name",
@@ -299,10 +304,22 @@ impl<'a> Cx<'a> {
                 }
                 s
             }
-            None => std::path::Path::new(self.file)
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "scene".into()),
+            // Without a `name`, the file's stem names the output folder: checked the same way,
+            // so that `..toml` cannot name `runs/.` (every earlier run) or `runs/..`.
+            None => {
+                let stem = std::path::Path::new(self.file)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if !is_folder_word(&stem) {
+                    return Err(self.err_at(
+                        0,
+                        "name",
+                        format!("the scene has no `name`, and its file stem `{stem}` is not a word of letters, digits, '-' and '_' (it would name the output folder): add a `name`"),
+                    ));
+                }
+                stem
+            }
         };
         let seed = match &r.seed {
             Some(s) => self.int(s, "seed", 0, i64::MAX)? as u64,
