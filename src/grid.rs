@@ -86,25 +86,24 @@ impl<N: Real> Grid<N> {
         let inv = self.inv_cell.unwrap_or(N::ZERO);
         let (nx, ny) = (self.nx, self.ny);
         self.cell_of.resize(xs.len(), 0);
-        let (clamped, sats) = self
+        let clamped = std::sync::atomic::AtomicBool::new(false);
+        let chunks = self
             .cell_of
             .par_chunks_mut(CHUNK)
-            .zip(xs.par_chunks(CHUNK).zip(ys.par_chunks(CHUNK)))
-            .map(|(cs, (xs, ys))| {
-                sat::isolate(|| {
-                    let mut clamped = false;
-                    for (c, (x, y)) in cs.iter_mut().zip(xs.iter().zip(ys)) {
-                        let (gx, gy) = (x.mul(inv).floor_i64(), y.mul(inv).floor_i64());
-                        clamped |= gx < 0 || gx >= nx || gy < 0 || gy >= ny;
-                        // As `coord` does, from the same single product (which counts its
-                        // saturation).
-                        *c = (gy.clamp(0, ny - 1) * nx + gx.clamp(0, nx - 1)) as u32;
-                    }
-                    clamped
-                })
-            })
-            .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1));
-        sat::add(sats);
+            .zip(xs.par_chunks(CHUNK).zip(ys.par_chunks(CHUNK)));
+        sat::par_for_each(chunks, |(cs, (xs, ys))| {
+            let mut off = false;
+            for (c, (x, y)) in cs.iter_mut().zip(xs.iter().zip(ys)) {
+                let (gx, gy) = (x.mul(inv).floor_i64(), y.mul(inv).floor_i64());
+                off |= gx < 0 || gx >= nx || gy < 0 || gy >= ny;
+                // As `coord` does, from the same single product (which counts its
+                // saturation).
+                *c = (gy.clamp(0, ny - 1) * nx + gx.clamp(0, nx - 1)) as u32;
+            }
+            // OR is order-free: the flag is the same at any thread count.
+            clamped.fetch_or(off, std::sync::atomic::Ordering::Relaxed);
+        });
+        let clamped = clamped.into_inner();
         self.clamped = clamped;
         self.start.clear();
         self.start.resize(cells + 1, 0);

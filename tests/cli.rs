@@ -175,6 +175,24 @@ fn explain_lists_the_passes() {
         assert!(text.contains(p), "{p} missing:\n{text}");
     }
     assert!(text.contains("not run:") && text.contains("collisions"));
+    // Each pass in the table's order; each left-out pass with the reason it is left out.
+    let lines: Vec<&str> = text.lines().collect();
+    let at = |name: &str| lines.iter().position(|l| l.split_whitespace().any(|w| w == name));
+    assert!(at("emission") < at("neighbours") && at("neighbours") < at("deaths"));
+    let not_run = at("not").unwrap();
+    for (pass, why) in [
+        ("collisions", "no obstacles and no fuel regions"),
+        ("fuel-heat", "no fuel regions"),
+        ("smoke", "particles.smoke_temp is not set"),
+        ("scripted-vortices", "no [[vortices.scripted]]"),
+    ] {
+        let line = lines[at(pass).unwrap()];
+        assert!(at(pass).unwrap() > not_run, "{pass} listed as run:\n{text}");
+        assert!(line.contains(why), "{pass}: want `{why}` in `{line}`");
+    }
+    assert!(lines[at("neighbours").unwrap()].contains("beta != 0"));
+    assert!(lines[at("particle-motion").unwrap()].contains("substep"));
+    assert!(text.contains("kernels"));
     assert!(!Path::new("runs/tiny").exists());
     let _ = std::fs::remove_dir_all(&d);
 }

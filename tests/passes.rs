@@ -126,7 +126,15 @@ fn grid_equals_brute_force<N: Real>() {
     // And in the grid's cell order (what the step runs), written back in particle order.
     let mut sorted = kaen::particle::interaction::Sorted::new();
     let mut got2 = Sums::new();
-    kaen::particle::interaction::grid_sums(ps, &grid, &e.params.p, want, &mut sorted, &mut got2);
+    kaen::particle::interaction::grid_sums(
+        ps,
+        &grid,
+        &e.params.p,
+        want,
+        e.kernels,
+        &mut sorted,
+        &mut got2,
+    );
     assert_eq!(got2.heat, reference.heat);
     assert_eq!(got2.fx, reference.fx);
     assert_eq!(got2.fy, reference.fy);

@@ -1,23 +1,20 @@
 //! The AVX-512 kernels change no bit: every experiment, in each 32-bit format, hashes the
 //! same with them on and off (the golden hashes are checked with whichever path the machine
 //! takes; this file checks the other), and the neighbour sums equal the brute-force ones,
-//! saturations included, on states made to saturate. The switch is process-wide: the tests
-//! of this file take a lock, and no other test binary touches it.
+//! saturations included, on states made to saturate. The kernels are an engine's (or a
+//! call's) configuration, so the two run side by side with no global switch.
 
 mod common;
 use common::*;
-use kaen::num::{sat, vector, Numeric, Real, I16F16};
+use kaen::num::vector::{cpu_has_avx512, Kernels};
+use kaen::num::{sat, Numeric, Real, I16F16};
 use kaen::particle::interaction::{grid_sums, neighbour_sums, AllPairs, Sorted, Sums, Wanted};
-use kaen::run::hash_only;
-use std::sync::Mutex;
-
-static SWITCH: Mutex<()> = Mutex::new(());
+use kaen::step::final_hash;
 
 #[test]
 fn vector_kernels_change_no_bit() {
-    let _lock = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
-    if !vector::avx512() {
-        eprintln!("no AVX-512 on this machine: only the scalar path exists");
+    if !cpu_has_avx512() {
+        println!("skipped: no AVX-512 on this machine, only the scalar path exists");
         return;
     }
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments");
@@ -36,11 +33,8 @@ fn vector_kernels_change_no_bit() {
             let mut sc = experiment_scene(name);
             sc.numeric = numeric;
             sc.steps = if name == "campfire_100k" { 15 } else { 90 };
-            vector::set_enabled(true);
-            let on = hash_only(&sc);
-            vector::set_enabled(false);
-            let off = hash_only(&sc);
-            vector::set_enabled(true);
+            let on = final_hash(&sc, Kernels::best());
+            let off = final_hash(&sc, Kernels::scalar());
             match (on, off) {
                 (Ok(a), Ok(b)) => assert_eq!(a, b, "{name} in {}", numeric.name()),
                 // I24F8 refuses the scenes' dt (8 fractional bits): nothing to compare.
@@ -58,7 +52,6 @@ fn vector_kernels_change_no_bit() {
 /// back on). Sums and saturation counts must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
-    let _lock = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
     let mut e = engine::<I16F16>(&experiment("campfire"));
     for _ in 0..60 {
         e.step();
@@ -99,16 +92,17 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         grid.configure(Real::max(p.p.d, p.p.d1), p.width, p.height);
         grid.build(&ps.x, &ps.y);
         let mut counts = Vec::new();
-        for on in [false, true] {
-            vector::set_enabled(on);
+        for kernels in [Kernels::scalar(), Kernels::best()] {
             let mut sorted = Sorted::new();
             let mut got = Sums::new();
-            let (worker, here) =
-                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, &mut sorted, &mut got));
-            assert_eq!(got.heat, reference.heat, "case {case}, vectors {on}");
-            assert_eq!(got.fx, reference.fx, "case {case}, vectors {on}");
-            assert_eq!(got.fy, reference.fy, "case {case}, vectors {on}");
-            counts.push(worker + here);
+            let ((), n) = sat::measure(|| {
+                grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got)
+            });
+            let on = kernels.name();
+            assert_eq!(got.heat, reference.heat, "case {case}, kernels {on}");
+            assert_eq!(got.fx, reference.fx, "case {case}, kernels {on}");
+            assert_eq!(got.fy, reference.fy, "case {case}, kernels {on}");
+            counts.push(n);
         }
         assert_eq!(counts[0], counts[1], "case {case}: saturations");
         // The same count whichever threads run the chunks, the calling one included.
@@ -117,14 +111,14 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            let (worker, here) = pool.install(|| {
+            let ((), n) = pool.install(|| {
                 let (mut sorted, mut got) = (Sorted::new(), Sums::new());
-                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, &mut sorted, &mut got))
+                let kernels = Kernels::best();
+                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got))
             });
-            assert_eq!(worker + here, counts[0], "case {case}, {threads} threads");
+            assert_eq!(n, counts[0], "case {case}, {threads} threads");
         }
         let want_sats = counts[0];
-        vector::set_enabled(true);
         if want_sats > 0 {
             saturating_cases += 1;
         }

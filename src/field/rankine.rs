@@ -8,6 +8,7 @@
 //! per step in [`FieldView`]; a pair then costs one comparison and, in the tail, one division.
 
 use super::rankine_avx512::{self, Wide};
+use crate::num::vector::Kernels;
 use crate::num::Real;
 use crate::state::Vortices;
 
@@ -53,14 +54,15 @@ impl<N: Real> FieldView<N> {
         }
     }
 
-    /// Refills the view from the vortices (reusing the buffers).
+    /// Refills the view from the vortices (reusing the buffers), for the scalar code.
     pub fn build(&mut self, v: &Vortices<N>) {
-        self.build_with(v, None);
+        self.build_with(v, None, Kernels::scalar());
     }
 
     /// As `build`, with the 1/r tail cut off beyond `cutoff` times each vortex's radius (an
-    /// approximation that trades accuracy for time; SPEC's faithful default is `None`).
-    pub fn build_with(&mut self, v: &Vortices<N>, cutoff: Option<i64>) {
+    /// approximation that trades accuracy for time; the faithful default is `None`), for
+    /// the `kernels` given.
+    pub fn build_with(&mut self, v: &Vortices<N>, cutoff: Option<i64>, kernels: Kernels) {
         self.cut2.clear();
         self.cutoff = cutoff.is_some();
         self.x.clear();
@@ -82,7 +84,7 @@ impl<N: Real> FieldView<N> {
             }
         }
         self.wide.clear();
-        if !self.cutoff && N::raw32(&self.x).is_some() && crate::num::vector::avx512() {
+        if !self.cutoff && kernels.avx512() && N::raw32(&self.x).is_some() {
             fn raw<N: Real>(v: &[N]) -> &[i32] {
                 N::raw32(v).unwrap_or(&[])
             }

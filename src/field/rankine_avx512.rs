@@ -23,6 +23,7 @@ pub struct Wide {
     gabs: Vec<i64>,
     frac: u32,
     /// Every centre lies within `bound(frac)` (see [`sum`]); else the kernel is not used.
+    /// Only set by `build`, which only runs where the CPU has AVX-512 (`Kernels`).
     in_bounds: bool,
     /// The same vortices for `sum_block`, those turning with Γ >= 0 first.
     by_sign: BySign,
@@ -95,7 +96,10 @@ impl Wide {
         self.gabs.extend(ga.iter().map(|&g| (g as i64).abs()));
         self.frac = frac;
         let b = bound(frac);
-        self.in_bounds = frac <= 17 && x.iter().chain(y).all(|&c| (c as i64).abs() < b);
+        // The kernels' safety rests on this: `in_bounds` only where the CPU has AVX-512.
+        self.in_bounds = crate::num::vector::cpu_has_avx512()
+            && frac <= 17
+            && x.iter().chain(y).all(|&c| (c as i64).abs() < b);
         let bs = &mut self.by_sign;
         for c in [
             &mut bs.x,
@@ -155,12 +159,15 @@ pub fn sum(w: &Wide, px: i32, py: i32, skip: Option<usize>) -> Option<(i64, i64)
         return None;
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::num::vector::avx512() {
-        // SAFETY: the CPU has the features the function is compiled for (checked above).
-        return unsafe { imp::sum(w, px, py, skip.unwrap_or(usize::MAX)) };
+    {
+        // SAFETY: `in_bounds` is set (by `build`) only where the CPU has AVX-512.
+        unsafe { imp::sum(w, px, py, skip.unwrap_or(usize::MAX)) }
     }
-    let _ = skip;
-    None
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = skip;
+        None
+    }
 }
 
 /// The wide sums (Σ vx, Σ vy) at each of eight points over every vortex, or `None` when the
@@ -174,16 +181,17 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
         return None;
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::num::vector::avx512() {
-        // SAFETY: the CPU has the features the function is compiled for (checked above).
-        return unsafe {
+    {
+        // SAFETY: as in `sum`: `in_bounds` means the CPU has AVX-512.
+        unsafe {
             if w.by_sign.cannot_saturate {
                 imp::sum_block::<false>(w, px, py)
             } else {
                 imp::sum_block::<true>(w, px, py)
             }
-        };
+        }
     }
+    #[cfg(not(target_arch = "x86_64"))]
     None
 }
 
@@ -464,10 +472,7 @@ mod tests {
     use std::arch::x86_64::*;
 
     fn has_avx512() -> bool {
-        is_x86_feature_detected!("avx512f")
-            && is_x86_feature_detected!("avx512cd")
-            && is_x86_feature_detected!("avx512dq")
-            && is_x86_feature_detected!("avx512vl")
+        crate::num::vector::cpu_has_avx512()
     }
 
     /// The kernel against the scalar rules at random points, with vortices strong and
@@ -508,7 +513,7 @@ mod tests {
                     );
                 }
                 let mut view = FieldView::new();
-                view.build(&vs);
+                view.build_with(&vs, None, crate::num::vector::Kernels::best());
                 for _ in 0..300 {
                     let far = N::from_int(if rng.sign() > 0 { 5 } else { 40 });
                     let (px, py) = (rng.range(N::ZERO.sub(far), far), rng.range(N::ZERO, far));
@@ -549,7 +554,8 @@ mod tests {
             // The strong vortices must have made the fallback run.
             assert!(fallbacks > 0, "{}: no saturating case", N::NAME);
         }
-        if !has_avx512() || !crate::num::vector::avx512() {
+        if !has_avx512() {
+            println!("skipped: this CPU has no AVX-512");
             return;
         }
         run::<I16F16>();
@@ -562,6 +568,7 @@ mod tests {
     #[test]
     fn tail_quotient_is_the_scalar_rule() {
         if !has_avx512() {
+            println!("skipped: this CPU has no AVX-512");
             return;
         }
         let mut s = 0x2545_f491_4f6c_dd1du64;

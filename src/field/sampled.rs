@@ -39,28 +39,23 @@ impl<N: Real> SampledField<N> {
         self.nx * self.ny
     }
 
-    /// Samples the field of `view` at every node (rows in parallel); returns the saturations.
-    pub fn build(&mut self, view: &FieldView<N>) -> u64 {
+    /// Samples the field of `view` at every node (rows in parallel).
+    pub fn build(&mut self, view: &FieldView<N>) {
         let (nx, h) = (self.nx, self.h);
         self.vx.resize(self.nodes(), N::ZERO);
         self.vy.resize(self.nodes(), N::ZERO);
-        self.vx
+        let rows = self
+            .vx
             .par_chunks_mut(nx)
             .zip(self.vy.par_chunks_mut(nx))
-            .enumerate()
-            .map(|(j, (rx, ry))| {
-                sat::isolate(|| {
-                    let y = h.mul(N::from_int(j as i64));
-                    for i in 0..nx {
-                        let x = h.mul(N::from_int(i as i64));
-                        let (vx, vy) = view.velocity_at(x, y, None);
-                        rx[i] = vx;
-                        ry[i] = vy;
-                    }
-                })
-                .1
-            })
-            .sum()
+            .enumerate();
+        sat::par_for_each(rows, |(j, (rx, ry))| {
+            let y = h.mul(N::from_int(j as i64));
+            for i in 0..nx {
+                let x = h.mul(N::from_int(i as i64));
+                (rx[i], ry[i]) = view.velocity_at(x, y, None);
+            }
+        });
     }
 
     /// The field at (px, py), interpolated bilinearly (points outside the grid take its

@@ -8,6 +8,7 @@
 //! and are bit-identical at any thread count.
 
 use crate::grid::Grid;
+use crate::num::vector::Kernels;
 use crate::num::{sat, Real};
 use crate::particle::interaction_avx512 as avx512;
 use crate::particle::kernels::scaled_dist2;
@@ -153,36 +154,30 @@ fn sums_for<N: Real>(
     acc.finish()
 }
 
-/// Fills `out` with every particle's sums, in parallel chunks; returns the saturations.
+/// Fills `out` with every particle's sums, in parallel chunks.
 pub fn neighbour_sums<N: Real>(
     ps: &Particles<N>,
     near: &impl Neighbours<N>,
     k: &ParticleP<N>,
     want: Wanted,
     out: &mut Sums<N>,
-) -> u64 {
+) {
     let n = ps.len();
     out.heat.resize(n, N::ZERO);
     out.fx.resize(n, N::ZERO);
     out.fy.resize(n, N::ZERO);
-    out.heat
+    let chunks = out
+        .heat
         .par_chunks_mut(CHUNK)
         .zip(out.fx.par_chunks_mut(CHUNK))
         .zip(out.fy.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, ((h, fx), fy))| {
-            sat::isolate(|| {
-                for o in 0..h.len() {
-                    let i = c * CHUNK + o;
-                    let r = sums_for(ps, k, want, i, near);
-                    h[o] = r.0;
-                    fx[o] = r.1;
-                    fy[o] = r.2;
-                }
-            })
-            .1
-        })
-        .sum()
+        .enumerate();
+    sat::par_for_each(chunks, |(c, ((h, fx), fy))| {
+        for o in 0..h.len() {
+            let i = c * CHUNK + o;
+            (h[o], fx[o], fy[o]) = sums_for(ps, k, want, i, near);
+        }
+    });
 }
 
 /// Positions and temperatures copied into the grid's cell order, so that a particle's
@@ -229,6 +224,18 @@ struct Window<N: Real> {
     /// The chunk's own particles' sums over their half blocks, apart from the columns
     /// (which the vector kernel reads and writes in whole blocks of eight).
     own: Vec<[N::Acc; 3]>,
+}
+
+impl<N: Real> Default for Window<N> {
+    fn default() -> Self {
+        Window {
+            from: 0,
+            h: Vec::new(),
+            fx: Vec::new(),
+            fy: Vec::new(),
+            own: Vec::new(),
+        }
+    }
 }
 
 impl<N: Real> Window<N> {
@@ -302,149 +309,181 @@ pub fn grid_sums<N: Real>(
     grid: &Grid<N>,
     k: &ParticleP<N>,
     want: Wanted,
+    kernels: Kernels,
     sorted: &mut Sorted<N>,
     out: &mut Sums<N>,
-) -> u64 {
-    let order = grid.order();
-    let n = order.len();
-    for c in [&mut sorted.x, &mut sorted.y, &mut sorted.temp] {
-        c.resize(n, N::ZERO);
-    }
-    sorted
-        .x
-        .par_chunks_mut(CHUNK)
-        .zip(sorted.y.par_chunks_mut(CHUNK))
-        .zip(sorted.temp.par_chunks_mut(CHUNK))
-        .zip(order.par_chunks(CHUNK))
-        .for_each(|(((x, y), t), o)| {
-            for (k, &i) in o.iter().enumerate() {
-                let i = i as usize;
-                (x[k], y[k], t[k]) = (ps.x[i], ps.y[i], ps.temp[i]);
-            }
-        });
-    let (xs, ys, ts) = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
+) {
+    sorted.copy_in(ps, grid.order());
+    let n = sorted.x.len();
     let chunks = n.div_ceil(CHUNK);
     if sorted.windows.len() < chunks {
-        sorted.windows.resize_with(chunks, || Window {
-            from: 0,
-            h: Vec::new(),
-            fx: Vec::new(),
-            fy: Vec::new(),
-            own: Vec::new(),
-        });
+        sorted.windows.resize_with(chunks, Window::default);
     }
-    let vector = vector_consts(k, want, xs, ys, ts);
-    let trim = trim_width(grid, k, want, xs, ys);
-    let sats: u64 = sorted.windows[..chunks]
-        .par_iter_mut()
-        .enumerate()
-        .map(|(c, w)| {
-            sat::isolate(|| {
-                let a = c * CHUNK;
-                let b = (a + CHUNK).min(n);
-                let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
-                w.reset(a, hi - a, b - a);
-                let mut cuts = Cuts::new();
-                for i in a..b {
-                    let pi = (xs[i], ys[i], ts[i]);
-                    let mut me = PairSums::<N>::new();
-                    let cell = grid.cell_at(i);
-                    let (own_end, above) = grid.half_block(cell);
-                    let runs = match trim {
-                        None => [(i + 1, own_end), above],
-                        Some(wd) => cuts.runs(xs, pi.0, wd, cell, (i + 1, own_end), above),
-                    };
-                    for (lo, hi) in runs {
-                        let mut j = lo;
-                        while j < hi {
-                            // The vector kernel runs as far as it can; a group it hands back
-                            // (a saturating lane), and everything without it, is scalar.
-                            let end =
-                                match vector.as_ref().and_then(|v| vector_pairs(v, w, i, j, hi)) {
-                                    Some((sums, stop)) => {
-                                        me.h = N::acc_merge(me.h, N::acc_from_raw(sums[0]));
-                                        me.fx = N::acc_merge(me.fx, N::acc_from_raw(sums[1]));
-                                        me.fy = N::acc_merge(me.fy, N::acc_from_raw(sums[2]));
-                                        match stop {
-                                            None => break,
-                                            // The group of eight from s (from j on).
-                                            Some(s) => {
-                                                j = j.max(s);
-                                                (s + 8).min(hi)
-                                            }
-                                        }
-                                    }
-                                    None => hi,
-                                };
-                            for j in j..end {
-                                let mut o = PairSums::new();
-                                both_ways(k, want, pi, (xs[j], ys[j], ts[j]), &mut me, &mut o);
-                                w.add(j - a, &o);
-                            }
-                            j = end;
+    let (xs, ys, ts) = (&sorted.x[..], &sorted.y[..], &sorted.temp[..]);
+    let pass = PairPass {
+        grid,
+        k,
+        want,
+        xs,
+        ys,
+        ts,
+        vector: kernels
+            .avx512()
+            .then(|| vector_consts(k, want, xs, ys, ts))
+            .flatten(),
+        trim: trim_width(grid, k, want, xs, ys),
+    };
+    let windows = sorted.windows[..chunks].par_iter_mut().enumerate();
+    sat::par_for_each(windows, |(c, w)| pass.chunk(c, w));
+    sorted.merge_windows(chunks);
+    sorted.write_back(grid.order(), out);
+}
+
+/// What every chunk of the half-block pair loop reads.
+struct PairPass<'a, N: Real> {
+    grid: &'a Grid<N>,
+    k: &'a ParticleP<N>,
+    want: Wanted,
+    xs: &'a [N],
+    ys: &'a [N],
+    ts: &'a [N],
+    vector: Option<avx512::Consts<'a>>,
+    trim: Option<N>,
+}
+
+impl<N: Real> PairPass<'_, N> {
+    /// Chunk `c`'s particles against their half blocks, into window `w`.
+    fn chunk(&self, c: usize, w: &mut Window<N>) {
+        let (grid, n) = (self.grid, self.xs.len());
+        let a = c * CHUNK;
+        let b = (a + CHUNK).min(n);
+        let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
+        w.reset(a, hi - a, b - a);
+        let mut cuts = Cuts::new();
+        for i in a..b {
+            let pi = (self.xs[i], self.ys[i], self.ts[i]);
+            let mut me = PairSums::<N>::new();
+            let cell = grid.cell_at(i);
+            let (own_end, above) = grid.half_block(cell);
+            let runs = match self.trim {
+                None => [(i + 1, own_end), above],
+                Some(wd) => cuts.runs(self.xs, pi.0, wd, cell, (i + 1, own_end), above),
+            };
+            for run in runs {
+                self.run(w, i, pi, run, &mut me);
+            }
+            w.own[i - a] = [me.h, me.fx, me.fy];
+        }
+    }
+
+    /// Particle i against the candidates lo..hi: the vector kernel as far as it goes; a
+    /// group it hands back (a saturating lane), and everything without it, is scalar.
+    fn run(&self, w: &mut Window<N>, i: usize, pi: (N, N, N), (lo, hi): (usize, usize), me: &mut PairSums<N>) {
+        let mut j = lo;
+        while j < hi {
+            let vector = self.vector.as_ref().and_then(|v| vector_pairs(v, w, i, j, hi));
+            let end = match vector {
+                Some((sums, stop)) => {
+                    me.h = N::acc_merge(me.h, N::acc_from_raw(sums[0]));
+                    me.fx = N::acc_merge(me.fx, N::acc_from_raw(sums[1]));
+                    me.fy = N::acc_merge(me.fy, N::acc_from_raw(sums[2]));
+                    match stop {
+                        None => break,
+                        // The group of eight from s (from j on).
+                        Some(s) => {
+                            j = j.max(s);
+                            (s + 8).min(hi)
                         }
                     }
-                    w.own[i - a] = [me.h, me.fx, me.fy];
                 }
-            })
-            .1
-        })
-        .sum();
-    // Each chunk of positions adds the windows that reach it (its own and its
-    // predecessors', in any order: the sums are exact), in parallel.
-    sorted.total.resize(n, [N::ACC_ZERO; 3]);
-    let windows = &sorted.windows[..chunks];
-    sorted
-        .total
-        .par_chunks_mut(CHUNK)
-        .enumerate()
-        .for_each(|(c, total)| {
-            let (a, b) = (c * CHUNK, c * CHUNK + total.len());
-            total.fill([N::ACC_ZERO; 3]);
-            for w in windows {
-                let (lo, hi) = (w.from.max(a), (w.from + w.h.len()).min(b));
-                for p in lo..hi {
-                    let (t, o) = (&mut total[p - a], p - w.from);
-                    t[0] = N::acc_merge(t[0], w.h[o]);
-                    t[1] = N::acc_merge(t[1], w.fx[o]);
-                    t[2] = N::acc_merge(t[2], w.fy[o]);
-                }
+                None => hi,
+            };
+            for j in j..end {
+                let mut o = PairSums::new();
+                let pj = (self.xs[j], self.ys[j], self.ts[j]);
+                both_ways(self.k, self.want, pi, pj, me, &mut o);
+                w.add(j - w.from, &o);
             }
-            for (t, o) in total.iter_mut().zip(&windows[c].own) {
-                for q in 0..3 {
-                    t[q] = N::acc_merge(t[q], o[q]);
+            j = end;
+        }
+    }
+}
+
+impl<N: Real> Sorted<N> {
+    /// Positions and temperatures into the grid's cell order, in parallel chunks.
+    fn copy_in(&mut self, ps: &Particles<N>, order: &[u32]) {
+        let n = order.len();
+        for c in [&mut self.x, &mut self.y, &mut self.temp] {
+            c.resize(n, N::ZERO);
+        }
+        self.x
+            .par_chunks_mut(CHUNK)
+            .zip(self.y.par_chunks_mut(CHUNK))
+            .zip(self.temp.par_chunks_mut(CHUNK))
+            .zip(order.par_chunks(CHUNK))
+            .for_each(|(((x, y), t), o)| {
+                for (k, &i) in o.iter().enumerate() {
+                    let i = i as usize;
+                    (x[k], y[k], t[k]) = (ps.x[i], ps.y[i], ps.temp[i]);
                 }
+            });
+    }
+
+    /// Each chunk of positions adds the windows that reach it (its own and its
+    /// predecessors', in any order: the sums are exact), in parallel.
+    fn merge_windows(&mut self, chunks: usize) {
+        self.total.resize(self.x.len(), [N::ACC_ZERO; 3]);
+        let windows = &self.windows[..chunks];
+        self.total
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, total)| {
+                let (a, b) = (c * CHUNK, c * CHUNK + total.len());
+                total.fill([N::ACC_ZERO; 3]);
+                for w in windows {
+                    let (lo, hi) = (w.from.max(a), (w.from + w.h.len()).min(b));
+                    for p in lo..hi {
+                        let (t, o) = (&mut total[p - a], p - w.from);
+                        t[0] = N::acc_merge(t[0], w.h[o]);
+                        t[1] = N::acc_merge(t[1], w.fx[o]);
+                        t[2] = N::acc_merge(t[2], w.fy[o]);
+                    }
+                }
+                for (t, o) in total.iter_mut().zip(&windows[c].own) {
+                    for q in 0..3 {
+                        t[q] = N::acc_merge(t[q], o[q]);
+                    }
+                }
+            });
+    }
+
+    /// The totals back in particle order, by each particle's place in the cell order,
+    /// rounded and saturated once (counted, on whichever thread does it).
+    fn write_back(&mut self, order: &[u32], out: &mut Sums<N>) {
+        let n = order.len();
+        self.rank.resize(n, 0);
+        for (p, &i) in order.iter().enumerate() {
+            self.rank[i as usize] = p as u32;
+        }
+        out.heat.resize(n, N::ZERO);
+        out.fx.resize(n, N::ZERO);
+        out.fy.resize(n, N::ZERO);
+        let (total, rank) = (&self.total, &self.rank);
+        let chunks = out
+            .heat
+            .par_chunks_mut(CHUNK)
+            .zip(out.fx.par_chunks_mut(CHUNK))
+            .zip(out.fy.par_chunks_mut(CHUNK))
+            .zip(rank.par_chunks(CHUNK));
+        sat::par_for_each(chunks, |(((h, fx), fy), r)| {
+            for (k, &p) in r.iter().enumerate() {
+                let t = &total[p as usize];
+                h[k] = N::acc_finish(t[0]);
+                fx[k] = N::acc_finish(t[1]);
+                fy[k] = N::acc_finish(t[2]);
             }
         });
-    // Back in particle order, by each particle's place in the cell order.
-    sorted.rank.resize(n, 0);
-    for (p, &i) in order.iter().enumerate() {
-        sorted.rank[i as usize] = p as u32;
     }
-    out.heat.resize(n, N::ZERO);
-    out.fx.resize(n, N::ZERO);
-    out.fy.resize(n, N::ZERO);
-    let (total, rank) = (&sorted.total, &sorted.rank);
-    let finish_sats = out
-        .heat
-        .par_chunks_mut(CHUNK)
-        .zip(out.fx.par_chunks_mut(CHUNK))
-        .zip(out.fy.par_chunks_mut(CHUNK))
-        .zip(rank.par_chunks(CHUNK))
-        .map(|(((h, fx), fy), r)| {
-            // Saturating a sum is counted, on whichever thread does it.
-            sat::isolate(|| {
-                for (k, &p) in r.iter().enumerate() {
-                    let t = &total[p as usize];
-                    h[k] = N::acc_finish(t[0]);
-                    fx[k] = N::acc_finish(t[1]);
-                    fy[k] = N::acc_finish(t[2]);
-                }
-            })
-            .1
-        })
-        .sum::<u64>();
-    sats + finish_sats
 }
 
 /// The width in x beyond which a candidate may be left out of a run, where that changes

@@ -87,7 +87,8 @@ impl<'a> Consts<'a> {
     /// magnitude (32 units for I16F16): then no offset saturates, the offsets of a pair are
     /// exact negatives, and dx² + dy² < 2^(2F+13) keeps the products of s in 64 bits.
     pub fn new(r: Raw<'a>) -> Option<Self> {
-        if !crate::num::vector::avx512()
+        // The kernels' safety rests on this check: no `Consts` where the CPU lacks AVX-512.
+        if !crate::num::vector::cpu_has_avx512()
             || r.frac > 17
             || r.table_bits > r.frac
             || r.inv_d2 < 0

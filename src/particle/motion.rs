@@ -28,33 +28,34 @@ pub struct Inputs<'a, N: Real> {
 const CHUNK: usize = 4096;
 
 /// Advances every particle, in parallel chunks (each particle reads only its own state and
-/// inputs, so the chunks are independent); returns the saturations, counted per chunk.
+/// inputs, so the chunks are independent).
 pub fn advance<N: Real>(
     ps: &mut Particles<N>,
     k: &ParticleP<N>,
     clock: &MotionClock<N>,
     inp: &Inputs<N>,
     age: bool,
-) -> u64 {
-    ps.x.par_chunks_mut(CHUNK)
+) {
+    let chunks = ps
+        .x
+        .par_chunks_mut(CHUNK)
         .zip(ps.y.par_chunks_mut(CHUNK))
         .zip(ps.vx.par_chunks_mut(CHUNK))
         .zip(ps.vy.par_chunks_mut(CHUNK))
         .zip(ps.temp.par_chunks_mut(CHUNK))
         .zip(ps.age.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, (((((x, y), vx), vy), temp), ages))| {
-            let cols = Columns {
-                x,
-                y,
-                vx,
-                vy,
-                temp,
-                age: ages,
-            };
-            sat::isolate(|| advance_chunk(cols, c * CHUNK, k, clock, inp, age)).1
-        })
-        .sum()
+        .enumerate();
+    sat::par_for_each(chunks, |(c, (((((x, y), vx), vy), temp), age_col))| {
+        let cols = Columns {
+            x,
+            y,
+            vx,
+            vy,
+            temp,
+            age: age_col,
+        };
+        advance_chunk(cols, c * CHUNK, k, clock, inp, age)
+    });
 }
 
 /// One chunk's columns, from particle `base` on.

@@ -69,15 +69,7 @@ pub fn run(scene: &Scene, opts: &RunOpts) -> Result<RunResult, RunError> {
 
 /// The final state hash after the scene's steps, with no output written.
 pub fn hash_only(scene: &Scene) -> Result<u64, SceneError> {
-    crate::with_numeric!(scene.numeric, N => {
-        let params = Params::<N>::from_scene(scene)?;
-        let steps = params.steps;
-        let mut eng = Engine::new(params);
-        for _ in 0..steps {
-            eng.step();
-        }
-        Ok(eng.world.hash())
-    })
+    crate::step::final_hash(scene, crate::num::vector::Kernels::default_for_run())
 }
 
 /// One frame at `step` (the scene's `[render]`, or its defaults): runs the steps, keeping
@@ -112,11 +104,12 @@ pub fn explain(scene: &Scene) -> Result<String, SceneError> {
         let params = Params::<N>::from_scene(scene)?;
         let eng = Engine::new(params);
         Ok(format!(
-            "scene {} ({} steps, {}, {} substep(s)):\n{}approximations: {}\n",
+            "scene {} ({} steps, {}, {} substep(s), {} kernels):\n{}approximations: {}\n",
             scene.name,
             scene.steps,
             N::NAME,
             scene.substeps,
+            eng.kernels.name(),
             eng.plan.explain(),
             scene.approx.describe()
         ))

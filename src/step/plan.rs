@@ -1,102 +1,231 @@
-//! Which passes a step runs: only those the scene calls for.
+//! The pass table: every pass of a step, declared once, in the order it runs.
 //!
-//! The order within a step (SPEC 3.2 leaves it open) is fixed here and every pass reads the
-//! state of the previous step where the paper's equations do:
+//! Each entry gives the pass's name, its group (an event on the scene's step, or motion on
+//! the substep clock: see `scene::params::MotionClock`), the condition under which it runs
+//! with the reason it gives either way, and the function that runs it (`step::passes`).
+//! `Engine::step` walks this table; `kaen run --explain` prints it. The order (the paper
+//! leaves it open: docs/method.md) keeps every pass that the paper's equations make read the
+//! previous step (temperatures, positions, velocities) before the motion pass writes it.
 //!
-//! 0. `moving-bodies`   obstacles and fuel regions on paths placed at t and t + dt
-//! 1. `vortex-life`     growth (3), decay (4) and death of existing vortices
-//! 2. `vortex-births`   random births (2); `scripted-vortices` the scene's own at their step
-//! 3. `emission`        sources emit particles at T0; `fuel-emission` burning fuel cells emit
-//! 4. `field-view`      per-vortex constants of eq. (1) for this step
-//! 5. `grid`            neighbour grid over the particles at x(t)
-//! 6. `particle-field`  field velocity u(x(t)) at every particle
-//! 7. `neighbours`      sums of eq. (8) (heat) and eq. (11) (forces) at t
-//! 8. `vortex-velocity` field and buoyancy at each vortex centre at t
-//! 9. `particle-motion` Euler step (5)-(8), (10) for every particle
-//! 10. `vortex-motion`  centres move; out of the domain they die; obstacles bounce them
-//! 11. `collisions`     particles bounce off obstacles (static or moving) and solid fuel cells;
-//!     flame particles that hit a fuel cell heat it
-//! 12. `fuel-heat`      eq. (14) for every fuel cell
-//! 13. `smoke`          rule (3)': flames below the smoke temperature become smoke
-//! 14. `deaths`         flames below their death temperature or past their lifetime, and all
-//!     particles outside the domain, are removed
+//! To add a pass: one entry here (in its place in the order), its function in `passes.rs`,
+//! and its scratch buffers, if any, in `Scratch`.
 
+use super::passes;
+use super::{Engine, Tally};
 use crate::num::Real;
 use crate::scene::params::Params;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Pass {
-    MovingBodies,
-    VortexLife,
-    VortexBirths,
-    ScriptedVortices,
-    Emission,
-    FuelEmission,
-    FieldView,
-    Grid,
-    ParticleField,
-    Neighbours,
-    VortexVelocity,
-    ParticleMotion,
-    VortexMotion,
-    Collisions,
-    FuelHeat,
-    Smoke,
-    Deaths,
+/// When a pass runs: once a scene step, or on every substep of the motion clock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    Event,
+    Motion,
+}
+
+/// Whether a pass runs for a scene, and why (or why not).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Why {
+    pub runs: bool,
+    pub reason: String,
+}
+
+fn when(runs: bool, yes: &str, no: &str) -> Why {
+    Why {
+        runs,
+        reason: if runs { yes } else { no }.to_string(),
+    }
+}
+
+/// What a scene has, as the passes' conditions read it.
+#[derive(Clone, Copy, Debug)]
+pub struct Facts {
+    pub vortices: bool,
+    pub random_vortices: bool,
+    pub scripted_vortices: bool,
+    pub emitting_sources: bool,
+    pub fuel: bool,
+    pub fuel_emits: bool,
+    pub particles: bool,
+    pub wind: bool,
+    /// Eq. (8)'s neighbour sum (β ≠ 0, with particles).
+    pub heat: bool,
+    /// Eq. (11)'s neighbour sum (S ≠ 0, with particles).
+    pub force: bool,
+    /// Buoyancy on vortex centres (H ≠ 0, β ≠ 0, vortices and particles present).
+    pub vortex_buoyancy: bool,
+    pub solids: bool,
+    pub moving_bodies: bool,
+    pub smoke: bool,
+}
+
+impl Facts {
+    pub fn of<N: Real>(p: &Params<N>) -> Facts {
+        let vortices = p.random.is_some() || !p.scripted.is_empty();
+        let fuel_emits = p.fuels.iter().any(|f| f.emit > 0 && f.init_fuel > 0);
+        let emitting_sources = p.sources.iter().any(|s| s.rate > 0);
+        let particles = emitting_sources || fuel_emits;
+        let wind = p.wind.as_ref().is_some_and(|w| {
+            !w.vx.is_zero()
+                || !w.vy.is_zero()
+                || w.keys.iter().any(|k| !k.1.is_zero() || !k.2.is_zero())
+        });
+        let heat = particles && !p.p.beta.is_zero();
+        Facts {
+            vortices,
+            random_vortices: p.random.is_some(),
+            scripted_vortices: !p.scripted.is_empty(),
+            emitting_sources,
+            fuel: !p.fuels.is_empty(),
+            fuel_emits,
+            particles,
+            wind,
+            heat,
+            force: particles && !p.p.s.is_zero(),
+            vortex_buoyancy: vortices && heat && p.vortex_buoyancy && !p.p.h.is_zero(),
+            solids: !p.obstacles.is_empty() || !p.fuels.is_empty(),
+            moving_bodies: p.obstacle_paths.iter().any(|k| !k.is_empty())
+                || p.fuels.iter().any(|f| f.moves()),
+            smoke: particles && p.p.smoke_temp.is_some(),
+        }
+    }
+}
+
+fn neighbours_why(f: &Facts) -> Why {
+    let reason = match (f.heat, f.force) {
+        (true, true) => "beta != 0 (eq. 8) and S != 0 (eq. 11)",
+        (true, false) => "beta != 0 (eq. 8)",
+        (false, true) => "S != 0 (eq. 11)",
+        (false, false) if !f.particles => "the scene has no particles",
+        (false, false) => "beta = 0 and S = 0: neither eq. (8) nor eq. (11) has a term",
+    };
+    Why {
+        runs: f.heat || f.force,
+        reason: reason.into(),
+    }
+}
+
+fn vortex_velocity_why(f: &Facts) -> Why {
+    let yes = if f.vortex_buoyancy {
+        "vortices move with the field and the particles' buoyancy"
+    } else {
+        "vortices move with the field"
+    };
+    when(f.vortices, yes, "the scene has no vortices")
+}
+
+/// Declares the passes once: the `Pass` enum, its names and groups, the conditions, and
+/// the dispatch to the functions that run them, all from one ordered list.
+macro_rules! pass_table {
+    ($( $(#[$doc:meta])* $variant:ident = $name:literal, $group:ident, $why:expr, $run:path; )*) => {
+        /// A pass of the step, in the order the step runs them.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub enum Pass { $( $(#[$doc])* $variant ),* }
+
+        impl Pass {
+            /// Every pass, in execution order.
+            pub const ALL: [Pass; [$(Pass::$variant),*].len()] = [$(Pass::$variant),*];
+            pub const COUNT: usize = Pass::ALL.len();
+
+            pub fn name(self) -> &'static str {
+                match self { $( Pass::$variant => $name ),* }
+            }
+
+            pub fn group(self) -> Group {
+                match self { $( Pass::$variant => Group::$group ),* }
+            }
+
+            /// Whether it runs for a scene with these facts, and why.
+            pub fn why(self, f: &Facts) -> Why {
+                let cond: fn(&Facts) -> Why = match self { $( Pass::$variant => $why ),* };
+                cond(f)
+            }
+
+            pub(super) fn run<N: Real>(self, e: &mut Engine<N>) -> Tally {
+                match self { $( Pass::$variant => $run(e) ),* }
+            }
+        }
+    };
+}
+
+pass_table! {
+    /// Obstacles and fuel regions on paths, placed at t and t + dt.
+    MovingBodies = "moving-bodies", Event,
+        |f| when(f.moving_bodies, "obstacles or fuel regions move along paths", "nothing moves along a path"),
+        passes::moving_bodies;
+    /// Growth (3), decay (4) and death of existing vortices.
+    VortexLife = "vortex-life", Event,
+        |f| when(f.vortices, "the scene has vortices", "the scene has no vortices"),
+        passes::vortex_life;
+    /// Random births by eq. (2).
+    VortexBirths = "vortex-births", Event,
+        |f| when(f.random_vortices, "[vortices.random] is set", "no [vortices.random]"),
+        passes::vortex_births;
+    /// The scene's own vortices, at their start steps.
+    ScriptedVortices = "scripted-vortices", Event,
+        |f| when(f.scripted_vortices, "[[vortices.scripted]] is set", "no [[vortices.scripted]]"),
+        passes::scripted_vortices;
+    /// Sources emit particles at T0.
+    Emission = "emission", Event,
+        |f| when(f.emitting_sources, "a source emits particles", "no source emits particles"),
+        passes::emission;
+    /// Burning fuel cells emit flame particles (and lose fuel).
+    FuelEmission = "fuel-emission", Event,
+        |f| when(f.fuel_emits, "burning fuel cells emit flame particles", "no fuel region emits (no fuel regions, or emit = 0 or fuel = 0)"),
+        passes::fuel_emission;
+    /// Per-vortex constants of eq. (1) for this substep.
+    FieldView = "field-view", Motion,
+        |f| when(f.vortices, "the scene has vortices", "the scene has no vortices"),
+        passes::field_view;
+    /// The neighbour grid over the particles at x(t).
+    Grid = "grid", Motion,
+        |f| when(f.heat || f.force || f.vortex_buoyancy, "a neighbour sum is needed (beta, S or vortex buoyancy)", "no neighbour sum is needed (beta = 0 and S = 0)"),
+        passes::grid;
+    /// The field velocity u(x(t)) at every particle.
+    ParticleField = "particle-field", Motion,
+        |f| when(f.particles && (f.vortices || f.wind), "particles move in a vortex field or wind", if f.particles { "no vortices and no wind: the field is zero" } else { "the scene has no particles" }),
+        passes::particle_field;
+    /// The sums of eq. (8) (heat) and eq. (11) (forces) at t.
+    Neighbours = "neighbours", Motion, neighbours_why, passes::neighbours;
+    /// Field and buoyancy at each vortex centre at t.
+    VortexVelocity = "vortex-velocity", Motion, vortex_velocity_why, passes::vortex_velocity;
+    /// The Euler step (5)-(8), (10) for every particle.
+    ParticleMotion = "particle-motion", Motion,
+        |f| when(f.particles, "the scene has particles", "the scene has no particles"),
+        passes::particle_motion;
+    /// Vortex centres move; out of the domain they die; obstacles bounce them.
+    VortexMotion = "vortex-motion", Motion,
+        |f| when(f.vortices, "the scene has vortices", "the scene has no vortices"),
+        passes::vortex_motion;
+    /// Particles bounce off obstacles and solid fuel cells; flame hits heat the cells.
+    Collisions = "collisions", Motion,
+        |f| when(f.particles && f.solids, "the scene has obstacles or fuel regions", if f.particles { "no obstacles and no fuel regions" } else { "the scene has no particles" }),
+        passes::collisions;
+    /// Eq. (14) for every fuel cell.
+    FuelHeat = "fuel-heat", Event,
+        |f| when(f.fuel, "the scene has fuel regions (eq. 14)", "no fuel regions"),
+        passes::fuel_heat;
+    /// Rule (3)': flames below the smoke temperature become smoke.
+    Smoke = "smoke", Event,
+        |f| when(f.smoke, "particles.smoke_temp is set (rule 3')", if f.particles { "particles.smoke_temp is not set" } else { "the scene has no particles" }),
+        passes::smoke;
+    /// Flames below their death temperature or past their lifetime, and every particle
+    /// outside the domain, are removed.
+    Deaths = "deaths", Event,
+        |f| when(f.particles, "particles die (flame temperature, lifetime, domain edge)", "the scene has no particles"),
+        passes::deaths;
 }
 
 impl Pass {
-    pub const ALL: [Pass; 17] = [
-        Pass::MovingBodies,
-        Pass::VortexLife,
-        Pass::VortexBirths,
-        Pass::ScriptedVortices,
-        Pass::Emission,
-        Pass::FuelEmission,
-        Pass::FieldView,
-        Pass::Grid,
-        Pass::ParticleField,
-        Pass::Neighbours,
-        Pass::VortexVelocity,
-        Pass::ParticleMotion,
-        Pass::VortexMotion,
-        Pass::Collisions,
-        Pass::FuelHeat,
-        Pass::Smoke,
-        Pass::Deaths,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Pass::MovingBodies => "moving-bodies",
-            Pass::VortexLife => "vortex-life",
-            Pass::VortexBirths => "vortex-births",
-            Pass::ScriptedVortices => "scripted-vortices",
-            Pass::Emission => "emission",
-            Pass::FuelEmission => "fuel-emission",
-            Pass::FieldView => "field-view",
-            Pass::Grid => "grid",
-            Pass::ParticleField => "particle-field",
-            Pass::Neighbours => "neighbours",
-            Pass::VortexVelocity => "vortex-velocity",
-            Pass::ParticleMotion => "particle-motion",
-            Pass::VortexMotion => "vortex-motion",
-            Pass::Collisions => "collisions",
-            Pass::FuelHeat => "fuel-heat",
-            Pass::Smoke => "smoke",
-            Pass::Deaths => "deaths",
-        }
-    }
-
     pub fn index(self) -> usize {
         self as usize
     }
 }
 
-/// The passes of a scene, each with the reason it runs.
+/// The passes of a scene, each with the reason it runs, and those left out with theirs.
 #[derive(Clone, Debug)]
 pub struct Plan {
     pub passes: Vec<(Pass, String)>,
+    pub skipped: Vec<(Pass, String)>,
     /// Eq. (8)'s neighbour sum (β ≠ 0).
     pub heat: bool,
     /// Eq. (11)'s neighbour sum (S ≠ 0).
@@ -106,141 +235,89 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The neighbour sums the motion pass needs.
+    pub fn wanted(&self) -> crate::particle::interaction::Wanted {
+        crate::particle::interaction::Wanted {
+            heat: self.heat,
+            force: self.force,
+        }
+    }
+
     pub fn has(&self, p: Pass) -> bool {
         self.passes.iter().any(|(q, _)| *q == p)
     }
 
     pub fn of<N: Real>(p: &Params<N>) -> Plan {
-        Self::build(p, false)
+        Self::build(&Facts::of(p), false)
     }
 
     /// Every pass, whether needed or not: for tests that show a skipped pass changes nothing.
     pub fn everything<N: Real>(p: &Params<N>) -> Plan {
-        Self::build(p, true)
+        Self::build(&Facts::of(p), true)
     }
 
-    fn build<N: Real>(p: &Params<N>, all: bool) -> Plan {
-        let vortices = p.random.is_some() || !p.scripted.is_empty();
-        let fuel = !p.fuels.is_empty();
-        let fuel_emits = p.fuels.iter().any(|f| f.emit > 0 && f.init_fuel > 0);
-        let particles = p.sources.iter().any(|s| s.rate > 0) || fuel_emits;
-        let wind = p.wind.as_ref().is_some_and(|w| {
-            !w.vx.is_zero()
-                || !w.vy.is_zero()
-                || w.keys.iter().any(|k| !k.1.is_zero() || !k.2.is_zero())
-        });
-        let heat = all || (particles && !p.p.beta.is_zero());
-        let force = all || (particles && !p.p.s.is_zero());
-        let vortex_buoyancy = all
-            || (vortices
-                && particles
-                && p.vortex_buoyancy
-                && !p.p.h.is_zero()
-                && !p.p.beta.is_zero());
-        let obstacles = !p.obstacles.is_empty() || fuel;
-        let mut passes = Vec::new();
-        let mut add = |on: bool, pass: Pass, why: &str| {
-            if on || all {
-                passes.push((pass, why.to_string()));
+    fn build(f: &Facts, all: bool) -> Plan {
+        let (mut passes, mut skipped) = (Vec::new(), Vec::new());
+        for p in Pass::ALL {
+            let why = p.why(f);
+            if why.runs {
+                passes.push((p, why.reason));
+            } else if all {
+                passes.push((p, format!("every pass is asked for ({})", why.reason)));
+            } else {
+                skipped.push((p, why.reason));
             }
-        };
-        add(
-            p.obstacle_paths.iter().any(|k| !k.is_empty()) || p.fuels.iter().any(|f| f.moves()),
-            Pass::MovingBodies,
-            "obstacles or fuel regions move along paths",
-        );
-        add(vortices, Pass::VortexLife, "the scene has vortices");
-        add(
-            p.random.is_some(),
-            Pass::VortexBirths,
-            "[vortices.random] is set",
-        );
-        add(
-            !p.scripted.is_empty(),
-            Pass::ScriptedVortices,
-            "[[vortices.scripted]] is set",
-        );
-        add(
-            p.sources.iter().any(|s| s.rate > 0),
-            Pass::Emission,
-            "a source emits particles",
-        );
-        add(
-            fuel_emits,
-            Pass::FuelEmission,
-            "burning fuel cells emit flame particles",
-        );
-        add(vortices, Pass::FieldView, "the scene has vortices");
-        add(
-            heat || force || vortex_buoyancy,
-            Pass::Grid,
-            "a neighbour sum is needed (beta, S or vortex buoyancy)",
-        );
-        add(
-            particles && (vortices || wind),
-            Pass::ParticleField,
-            "particles move in a vortex field or wind",
-        );
-        add(
-            heat || force,
-            Pass::Neighbours,
-            if heat && force {
-                "beta != 0 (eq. 8) and S != 0 (eq. 11)"
-            } else if heat {
-                "beta != 0 (eq. 8)"
-            } else {
-                "S != 0 (eq. 11)"
-            },
-        );
-        add(
-            vortices,
-            Pass::VortexVelocity,
-            if vortex_buoyancy {
-                "vortices move with the field and the particles' buoyancy"
-            } else {
-                "vortices move with the field"
-            },
-        );
-        add(particles, Pass::ParticleMotion, "the scene has particles");
-        add(vortices, Pass::VortexMotion, "the scene has vortices");
-        add(
-            particles && obstacles,
-            Pass::Collisions,
-            "the scene has obstacles or fuel regions",
-        );
-        add(fuel, Pass::FuelHeat, "the scene has fuel regions (eq. 14)");
-        add(
-            particles && p.p.smoke_temp.is_some(),
-            Pass::Smoke,
-            "particles.smoke_temp is set (rule 3')",
-        );
-        add(
-            particles,
-            Pass::Deaths,
-            "particles die (flame temperature, lifetime, domain edge)",
-        );
+        }
         Plan {
             passes,
-            heat,
-            force,
-            vortex_buoyancy,
+            skipped,
+            heat: all || f.heat,
+            force: all || f.force,
+            vortex_buoyancy: all || f.vortex_buoyancy,
         }
     }
 
-    /// The listing of `kaen run --explain`.
+    /// The listing of `kaen run --explain`: the table, each pass with its reason.
     pub fn explain(&self) -> String {
         let mut s = String::new();
         for (i, (p, why)) in self.passes.iter().enumerate() {
-            s.push_str(&format!("{:>2}. {:<18} {}\n", i + 1, p.name(), why));
+            let clock = match p.group() {
+                Group::Event => "step",
+                Group::Motion => "substep",
+            };
+            s.push_str(&format!("{:>2}. {:<18} {:<8} {}\n", i + 1, p.name(), clock, why));
         }
-        let skipped: Vec<&str> = Pass::ALL
-            .iter()
-            .filter(|p| !self.has(**p))
-            .map(|p| p.name())
-            .collect();
-        if !skipped.is_empty() {
-            s.push_str(&format!("not run: {}\n", skipped.join(", ")));
+        if !self.skipped.is_empty() {
+            s.push_str("not run:\n");
+            for (p, why) in &self.skipped {
+                s.push_str(&format!("    {:<18} {}\n", p.name(), why));
+            }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step runs the motion group as one block (k times a step): its passes must stand
+    /// together in the table, after the births and emission and before the fuel's heat.
+    #[test]
+    fn the_motion_passes_stand_together() {
+        let groups: Vec<Group> = Pass::ALL.iter().map(|p| p.group()).collect();
+        let first = groups.iter().position(|g| *g == Group::Motion).unwrap();
+        let last = groups.iter().rposition(|g| *g == Group::Motion).unwrap();
+        assert!(groups[first..=last].iter().all(|g| *g == Group::Motion));
+        assert_eq!(Pass::ALL[first], Pass::FieldView);
+        assert_eq!(Pass::ALL[last], Pass::Collisions);
+    }
+
+    #[test]
+    fn names_are_unique_and_indices_follow_the_order() {
+        for (i, p) in Pass::ALL.iter().enumerate() {
+            assert_eq!(p.index(), i);
+            assert!(Pass::ALL[..i].iter().all(|q| q.name() != p.name()));
+        }
     }
 }

@@ -19,7 +19,7 @@ pub struct Buoyancy<'a, N: Real, G: Neighbours<N>> {
     pub near: &'a G,
 }
 
-/// Velocities of all vortex centres at t (into `vx`, `vy`); returns the saturations.
+/// Velocities of all vortex centres at t (into `vx`, `vy`).
 pub fn velocities<N: Real, G: Neighbours<N>>(
     view: &FieldView<N>,
     wind: (N, N),
@@ -27,28 +27,22 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
     buoy: Option<Buoyancy<N, G>>,
     vx: &mut Vec<N>,
     vy: &mut Vec<N>,
-) -> u64 {
+) {
     let n = view.len();
     vx.resize(n, N::ZERO);
     vy.resize(n, N::ZERO);
-    vx.par_iter_mut()
-        .zip(vy.par_iter_mut())
-        .enumerate()
-        .map(|(i, (ox, oy))| {
-            sat::isolate(|| {
-                let (fx, fy) = view.velocity_at(view.x[i], view.y[i], Some(i));
-                let mut uy = fy.add(wind.1);
-                if let Some(b) = &buoy {
-                    let h = heat_at(b.particles, b.near, &p.p, view.x[i], view.y[i]);
-                    let t_c = p.p.beta.mul(h);
-                    uy = uy.add(p.p.h.mul(t_c).mul(p.motion.force_dt));
-                }
-                *ox = fx.add(wind.0);
-                *oy = uy;
-            })
-            .1
-        })
-        .sum()
+    let centres = vx.par_iter_mut().zip(vy.par_iter_mut()).enumerate();
+    sat::par_for_each(centres, |(i, (ox, oy))| {
+        let (fx, fy) = view.velocity_at(view.x[i], view.y[i], Some(i));
+        let mut uy = fy.add(wind.1);
+        if let Some(b) = &buoy {
+            let h = heat_at(b.particles, b.near, &p.p, view.x[i], view.y[i]);
+            let t_c = p.p.beta.mul(h);
+            uy = uy.add(p.p.h.mul(t_c).mul(p.motion.force_dt));
+        }
+        *ox = fx.add(wind.0);
+        *oy = uy;
+    });
 }
 
 /// Moves the centres, bounces them off obstacles (`collide` resolves a centre against them

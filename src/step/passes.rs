@@ -1,0 +1,225 @@
+//! The functions of the pass table (`plan.rs`): each runs one pass over the engine's world
+//! with the scene's parameters and returns its tally (births, deaths). The engine measures
+//! each call's saturations; the rules themselves live in their own modules.
+
+use super::bodies::{self, Solids};
+use super::{Engine, Tally};
+use crate::fuel as fuelmod;
+use crate::num::{sat, Real};
+use crate::particle::interaction;
+use crate::particle::{death, emission, motion};
+use crate::scene::Kind;
+use crate::vortex::{life, motion as vmotion};
+use rayon::prelude::*;
+
+pub(super) fn moving_bodies<N: Real>(e: &mut Engine<N>) -> Tally {
+    bodies::place(&e.params, e.world.step, &mut e.scratch.bodies);
+    Tally::default()
+}
+
+pub(super) fn vortex_life<N: Real>(e: &mut Engine<N>) -> Tally {
+    let deaths = life::grow_decay_die(&mut e.world.vortices, &mut e.scratch.keep);
+    Tally::vortex_deaths(deaths)
+}
+
+pub(super) fn vortex_births<N: Real>(e: &mut Engine<N>) -> Tally {
+    let births = match &e.params.random {
+        Some(r) => life::random_births(&mut e.world, r),
+        None => 0,
+    };
+    Tally::vortex_births(births)
+}
+
+pub(super) fn scripted_vortices<N: Real>(e: &mut Engine<N>) -> Tally {
+    Tally::vortex_births(life::scripted_births(&mut e.world, &e.params))
+}
+
+pub(super) fn emission<N: Real>(e: &mut Engine<N>) -> Tally {
+    Tally::particle_births(emission::emit(&mut e.world, &e.params))
+}
+
+pub(super) fn fuel_emission<N: Real>(e: &mut Engine<N>) -> Tally {
+    let w = &mut e.world;
+    let mut n = 0;
+    for (r, f) in e.params.fuels.iter().enumerate() {
+        n += fuelmod::emit::emit(
+            f,
+            &mut w.fuels[r],
+            &e.scratch.bodies.poses_old[r],
+            &mut w.fuel_rngs[r],
+            &mut w.particles,
+            &mut w.next_particle_id,
+        );
+    }
+    Tally::particle_births(n)
+}
+
+pub(super) fn field_view<N: Real>(e: &mut Engine<N>) -> Tally {
+    let sc = &mut e.scratch;
+    sc.view
+        .build_with(&e.world.vortices, e.params.tail_cutoff, e.kernels);
+    Tally::default()
+}
+
+pub(super) fn grid<N: Real>(e: &mut Engine<N>) -> Tally {
+    let ps = &e.world.particles;
+    e.scratch.grid.build(&ps.x, &ps.y);
+    Tally::default()
+}
+
+/// The field velocity at every particle (the exact sum, or the sampled approximation),
+/// plus the wind, in parallel chunks.
+pub(super) fn particle_field<N: Real>(e: &mut Engine<N>) -> Tally {
+    let (ps, sc) = (&e.world.particles, &mut e.scratch);
+    if let Some(sf) = sc.sampled.as_mut() {
+        sf.build(&sc.view);
+    }
+    let (view, sampled, wind) = (&sc.view, sc.sampled.as_ref(), sc.wind);
+    let n = ps.len();
+    sc.field_x.resize(n, N::ZERO);
+    sc.field_y.resize(n, N::ZERO);
+    let chunks = sc
+        .field_x
+        .par_chunks_mut(interaction::CHUNK)
+        .zip(sc.field_y.par_chunks_mut(interaction::CHUNK))
+        .enumerate();
+    sat::par_for_each(chunks, |(c, (fx, fy))| {
+        let a = c * interaction::CHUNK;
+        let (xs, ys) = (&ps.x[a..a + fx.len()], &ps.y[a..a + fx.len()]);
+        match sampled {
+            Some(sf) => {
+                for o in 0..fx.len() {
+                    (fx[o], fy[o]) = sf.at(xs[o], ys[o]);
+                }
+            }
+            None => view.velocities(xs, ys, fx, fy),
+        }
+        for o in 0..fx.len() {
+            fx[o] = fx[o].add(wind.0);
+            fy[o] = fy[o].add(wind.1);
+        }
+    });
+    Tally::default()
+}
+
+pub(super) fn neighbours<N: Real>(e: &mut Engine<N>) -> Tally {
+    let sc = &mut e.scratch;
+    interaction::grid_sums(
+        &e.world.particles,
+        &sc.grid,
+        &e.params.p,
+        e.plan.wanted(),
+        e.kernels,
+        &mut sc.sorted,
+        &mut sc.sums,
+    );
+    Tally::default()
+}
+
+pub(super) fn vortex_velocity<N: Real>(e: &mut Engine<N>) -> Tally {
+    let sc = &mut e.scratch;
+    let buoy = e.plan.vortex_buoyancy.then_some(vmotion::Buoyancy {
+        particles: &e.world.particles,
+        near: &sc.grid,
+    });
+    vmotion::velocities(
+        &sc.view,
+        sc.wind,
+        &e.params,
+        buoy,
+        &mut sc.vort_vx,
+        &mut sc.vort_vy,
+    );
+    Tally::default()
+}
+
+pub(super) fn particle_motion<N: Real>(e: &mut Engine<N>) -> Tally {
+    let (ps, sc) = (&mut e.world.particles, &mut e.scratch);
+    if e.plan.has(super::Pass::Collisions) {
+        sc.prev_x.clone_from(&ps.x);
+        sc.prev_y.clone_from(&ps.y);
+    }
+    let want = e.plan.wanted();
+    let inputs = motion::Inputs {
+        field: e
+            .plan
+            .has(super::Pass::ParticleField)
+            .then_some((&sc.field_x[..], &sc.field_y[..])),
+        sums: e.plan.has(super::Pass::Neighbours).then_some(&sc.sums),
+        heat: want.heat,
+        force: want.force,
+    };
+    motion::advance(ps, &e.params.p, &e.params.motion, &inputs, sc.last_substep);
+    Tally::default()
+}
+
+pub(super) fn vortex_motion<N: Real>(e: &mut Engine<N>) -> Tally {
+    let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+    let solids = Solids::new(p, &w.fuels, &sc.bodies);
+    let mut collide = |x: &mut N, y: &mut N, prev: (N, N)| {
+        solids.none() || solids.resolve(x, y, None, prev, None)
+    };
+    let deaths = vmotion::advance(
+        &mut w.vortices,
+        p,
+        &sc.vort_vx,
+        &sc.vort_vy,
+        &mut collide,
+        &mut sc.keep,
+    );
+    Tally::vortex_deaths(deaths)
+}
+
+/// Every particle against the obstacles and solid fuel cells; a flame particle's
+/// temperature goes to the cell it hits; a particle that cannot be pushed out dies.
+pub(super) fn collisions<N: Real>(e: &mut Engine<N>) -> Tally {
+    let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+    let ps = &mut w.particles;
+    sc.keep.clear();
+    for h in sc.hits.iter_mut() {
+        h.fill(N::ACC_ZERO);
+    }
+    let solids = Solids::new(p, &w.fuels, &sc.bodies);
+    let mut trapped = 0;
+    for i in 0..ps.len() {
+        let prev = (sc.prev_x[i], sc.prev_y[i]);
+        let heat = (ps.kind[i] == Kind::Flame).then_some((&mut sc.hits, ps.temp[i]));
+        let v = Some((&mut ps.vx[i], &mut ps.vy[i]));
+        let ok = solids.resolve(&mut ps.x[i], &mut ps.y[i], v, prev, heat);
+        trapped += !ok as u32;
+        sc.keep.push(ok);
+    }
+    if trapped > 0 {
+        ps.retain(&sc.keep);
+    }
+    Tally::particle_deaths(trapped)
+}
+
+pub(super) fn fuel_heat<N: Real>(e: &mut Engine<N>) -> Tally {
+    let (p, sc, w) = (&e.params, &mut e.scratch, &mut e.world);
+    for (r, f) in p.fuels.iter().enumerate() {
+        sc.hit_sums.clear();
+        sc.hit_sums
+            .extend(sc.hits[r].iter().map(|&a| N::acc_finish(a)));
+        fuelmod::heat::update(f, &mut w.fuels[r], &sc.hit_sums, &mut sc.heat_acc);
+    }
+    Tally::default()
+}
+
+pub(super) fn smoke<N: Real>(e: &mut Engine<N>) -> Tally {
+    if let Some(t) = e.params.p.smoke_temp {
+        let ps = &mut e.world.particles;
+        for i in 0..ps.len() {
+            if ps.kind[i] == Kind::Flame && ps.temp[i] < t {
+                ps.kind[i] = Kind::Smoke;
+            }
+        }
+    }
+    Tally::default()
+}
+
+pub(super) fn deaths<N: Real>(e: &mut Engine<N>) -> Tally {
+    let dead = death::remove_dead(&mut e.world.particles, &e.params, &mut e.scratch.keep);
+    Tally::particle_deaths(dead)
+}
+
