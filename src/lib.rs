@@ -4,16 +4,20 @@
 //! See ARCHITECTURE.md for the bird's-eye view and the invariants.
 
 pub mod accuracy;
+pub mod clock;
+pub mod domain;
 pub mod field;
 pub mod fuel;
 pub mod grid;
 pub mod hash;
+pub mod input;
 pub mod num;
 pub mod obstacle;
 pub mod particle;
 pub mod path;
 pub mod render;
 pub mod rng;
+#[cfg(feature = "output")]
 pub mod run;
 pub mod scene;
 pub mod state;

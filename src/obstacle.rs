@@ -16,9 +16,87 @@
 //! push it to the nearest surface; a point that cannot get out goes back where it started
 //! the step, and if that is inside too it is reported as trapped and its owner removes it.
 
+use crate::input::{Check, Conv, Convert, Rect, SceneError, Tab, Val};
 use crate::num::Real;
 use crate::path;
-use crate::scene::params::Shape;
+
+/// An obstacle's body as the scene gives it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Body<V> {
+    Box(Rect<V>),
+    Circle { x: V, y: V, radius: V },
+}
+
+impl Convert for Body<Val> {
+    type In<N: Real> = Body<N>;
+    fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Body<N>, SceneError> {
+        Ok(match self {
+            Body::Box(r) => Body::Box(r.convert(cv)?),
+            Body::Circle { x, y, radius } => Body::Circle {
+                x: x.convert(cv)?,
+                y: y.convert(cv)?,
+                radius: radius.convert(cv)?,
+            },
+        })
+    }
+}
+
+crate::section! {
+    /// `[[obstacle]]`: a box or a circle, static or moving along a path (paper §5).
+    pub struct Obstacle<V> {
+        pub body: Body<V>,
+        /// Keyframes (step, x, y) of its centre (empty: it does not move).
+        pub path: Vec<(u64, V, V)>,
+    }
+}
+
+impl Obstacle<Val> {
+    pub fn load(t: &Tab, dt: &Val) -> Result<Self, SceneError> {
+        let (shape, at) = t.str("shape")?;
+        let body = match shape.as_str() {
+            "box" => Body::Box(t.rect()?),
+            "circle" => Body::Circle {
+                x: t.num("x", Check::Any)?,
+                y: t.num("y", Check::Any)?,
+                radius: t.num("radius", Check::Positive)?,
+            },
+            other => {
+                let msg = format!("unknown obstacle shape `{other}` (box or circle)");
+                return Err(t.doc().err_at(at, &t.key("shape"), msg));
+            }
+        };
+        Ok(Obstacle {
+            body,
+            path: t.keyframes("path", ("x", "y"), dt, Check::Any)?,
+        })
+    }
+}
+
+/// An obstacle's shape in the run's format, where it starts (with r² for a circle).
+#[derive(Clone, Copy, Debug)]
+pub enum Shape<N: Real> {
+    Box { x0: N, y0: N, x1: N, y1: N },
+    Circle { x: N, y: N, r: N, r2: N },
+}
+
+impl<N: Real> Shape<N> {
+    pub fn of(b: &Body<N>) -> Shape<N> {
+        match b {
+            Body::Box(r) => Shape::Box {
+                x0: r.x_min,
+                y0: r.y_min,
+                x1: r.x_max,
+                y1: r.y_max,
+            },
+            Body::Circle { x, y, radius } => Shape::Circle {
+                x: *x,
+                y: *y,
+                r: *radius,
+                r2: radius.mul(*radius),
+            },
+        }
+    }
+}
 
 /// Strictly inside (the surface itself is outside).
 #[inline]

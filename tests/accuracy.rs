@@ -153,7 +153,7 @@ fn approximations_are_off_by_default_and_off_change_no_bit() {
         "the cut-off, when on, does change the field"
     );
     // The default kernel tables of I16F16 are exact; one of 2^16 cells is the same table.
-    assert!(p.p.tables.is_exact());
+    assert!(p.p.k.tables.is_exact());
     let full = Setting {
         table_bits: Some(16),
         ..Setting::exact(Numeric::I16F16, 1)

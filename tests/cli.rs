@@ -177,7 +177,11 @@ fn explain_lists_the_passes() {
     assert!(text.contains("not run:") && text.contains("collisions"));
     // Each pass in the table's order; each left-out pass with the reason it is left out.
     let lines: Vec<&str> = text.lines().collect();
-    let at = |name: &str| lines.iter().position(|l| l.split_whitespace().any(|w| w == name));
+    let at = |name: &str| {
+        lines
+            .iter()
+            .position(|l| l.split_whitespace().any(|w| w == name))
+    };
     assert!(at("emission") < at("neighbours") && at("neighbours") < at("deaths"));
     let not_run = at("not").unwrap();
     for (pass, why) in [

@@ -325,7 +325,7 @@ fn substep_relaxation_is_sign_symmetric() {
     );
     let e = engine::<I16F16>(&src);
     let p = &e.params.p;
-    let clock = MotionClock::new(I16F16::ratio(1, 50), p.alpha, p.beta, 4);
+    let clock = MotionClock::new(I16F16::ratio(1, 50), p.c.alpha, p.c.beta, 4);
     let mut ps = kaen::state::Particles::<I16F16>::new();
     let t = I16F16::ratio(3, 7);
     ps.push(

@@ -378,7 +378,7 @@ fn moving_obstacles_push_particles_without_tunnelling() {
         let mut e = engine::<I16F16>(&sweep_scene(keys));
         assert!(e.plan.has(Pass::Collisions));
         let edges = |e: &Engine<I16F16>| match e.obstacles_at(e.world.step)[0] {
-            kaen::scene::params::Shape::Box { x0, x1, .. } => (x0, x1),
+            kaen::obstacle::Shape::Box { x0, x1, .. } => (x0, x1),
             _ => unreachable!(),
         };
         let mut tunnelled = 0;

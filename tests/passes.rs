@@ -113,9 +113,9 @@ fn grid_equals_brute_force<N: Real>() {
     let reference = brute_force(ps, &e.params.p, want);
     let mut grid = kaen::grid::Grid::new();
     grid.configure(
-        e.params.p.d.max(e.params.p.d1),
-        e.params.width,
-        e.params.height,
+        e.params.p.c.d.max(e.params.p.c.d1),
+        e.params.domain.width,
+        e.params.domain.height,
     );
     grid.build(&ps.x, &ps.y);
     let mut got = Sums::new();

@@ -21,8 +21,8 @@ fn bounded<N: Real>(e: &Engine<N>) {
                 N::NAME
             );
         }
-        assert!(ps.x[i] >= N::ZERO && ps.x[i] <= e.params.width);
-        assert!(ps.y[i] >= N::ZERO && ps.y[i] <= e.params.height);
+        assert!(ps.x[i] >= N::ZERO && ps.x[i] <= e.params.domain.width);
+        assert!(ps.y[i] >= N::ZERO && ps.y[i] <= e.params.domain.height);
     }
     let v = &e.world.vortices;
     for i in 0..v.len() {

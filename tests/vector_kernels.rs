@@ -89,15 +89,18 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         neighbour_sums(&ps, &AllPairs(n), &e.params.p, want, &mut reference);
         let mut grid = kaen::grid::Grid::new();
         let p = &e.params;
-        grid.configure(Real::max(p.p.d, p.p.d1), p.width, p.height);
+        grid.configure(
+            Real::max(p.p.c.d, p.p.c.d1),
+            p.domain.width,
+            p.domain.height,
+        );
         grid.build(&ps.x, &ps.y);
         let mut counts = Vec::new();
         for kernels in [Kernels::scalar(), Kernels::best()] {
             let mut sorted = Sorted::new();
             let mut got = Sums::new();
-            let ((), n) = sat::measure(|| {
-                grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got)
-            });
+            let ((), n) =
+                sat::measure(|| grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got));
             let on = kernels.name();
             assert_eq!(got.heat, reference.heat, "case {case}, kernels {on}");
             assert_eq!(got.fx, reference.fx, "case {case}, kernels {on}");

@@ -84,17 +84,14 @@ impl<N: Real> FieldView<N> {
             }
         }
         self.wide.clear();
-        if !self.cutoff && kernels.avx512() && N::raw32(&self.x).is_some() {
-            fn raw<N: Real>(v: &[N]) -> &[i32] {
-                N::raw32(v).unwrap_or(&[])
-            }
+        if let Some(l) = N::LANES.filter(|_| !self.cutoff && kernels.avx512()) {
             self.wide.build(
                 N::FRAC_BITS,
-                raw::<N>(&self.x),
-                raw::<N>(&self.y),
-                raw::<N>(&self.r2),
-                raw::<N>(&self.omega),
-                raw::<N>(&self.gamma),
+                (l.raw)(&self.x),
+                (l.raw)(&self.y),
+                (l.raw)(&self.r2),
+                (l.raw)(&self.omega),
+                (l.raw)(&self.gamma),
             );
         }
     }
@@ -114,11 +111,12 @@ impl<N: Real> FieldView<N> {
         if self.cutoff {
             return None;
         }
+        let l = N::LANES?;
         if self.wide.is_empty() || self.wide.len() != self.x.len() {
             return None;
         }
-        let (ax, ay) = rankine_avx512::sum(&self.wide, px.to_raw32(), py.to_raw32(), skip)?;
-        Some((N::from_raw_sum(ax), N::from_raw_sum(ay)))
+        let (ax, ay) = rankine_avx512::sum(&self.wide, (l.to_raw)(px), (l.to_raw)(py), skip)?;
+        Some(((l.from_raw_sum)(ax), (l.from_raw_sum)(ay)))
     }
 
     /// The vortices' velocity at (px, py), summed exactly; `skip` leaves one vortex out (a
@@ -137,16 +135,17 @@ impl<N: Real> FieldView<N> {
         let n = xs.len();
         assert!(ys.len() == n && vx.len() == n && vy.len() == n);
         let mut i = 0;
-        if let (Some(rx), Some(ry)) = (N::raw32(xs), N::raw32(ys)) {
+        if let Some(l) = N::LANES {
+            let (rx, ry) = ((l.raw)(xs), (l.raw)(ys));
             if !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len() {
                 while i + 8 <= n {
                     let px: &[i32; 8] = rx[i..i + 8].try_into().expect("eight");
                     let py: &[i32; 8] = ry[i..i + 8].try_into().expect("eight");
                     match rankine_avx512::sum_block(&self.wide, px, py) {
                         Some((ax, ay)) => {
-                            for l in 0..8 {
-                                vx[i + l] = N::from_raw_sum(ax[l]);
-                                vy[i + l] = N::from_raw_sum(ay[l]);
+                            for k in 0..8 {
+                                vx[i + k] = (l.from_raw_sum)(ax[k]);
+                                vy[i + k] = (l.from_raw_sum)(ay[k]);
                             }
                         }
                         None => {

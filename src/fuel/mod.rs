@@ -14,12 +14,14 @@ pub mod collide;
 pub mod emit;
 pub mod geometry;
 pub mod heat;
+mod mask;
+pub mod region;
 
+use crate::input::SceneError;
 use crate::num::Real;
 use crate::rng;
-use crate::scene::params::{conv, ParamError};
-use crate::scene::{FuelRegion, Scene};
 use geometry::Pose;
+pub use region::FuelRegion;
 
 /// No neighbour in that direction.
 pub const NONE: u32 = u32::MAX;
@@ -121,58 +123,14 @@ impl<N: Real> FuelState<N> {
 }
 
 impl<N: Real> FuelP<N> {
-    pub fn from_region(sc: &Scene, r: &FuelRegion, dt: N) -> Result<FuelP<N>, ParamError> {
-        let c = |v| conv::<N>(sc, v);
-        let l = c(&r.cell)?;
-        let cap = c(&r.c_v)?.mul(l).mul(l);
+    /// The region in the run's format: its graph, its start, and eq. (14)'s constants.
+    pub fn from_region(file: &str, r: &FuelRegion<N>, dt: N) -> Result<FuelP<N>, SceneError> {
+        let l = r.cell;
+        let cap = r.c_v.mul(l).mul(l);
         let (nx, ny) = (r.nx as i64, r.ny as i64);
-        let mut lookup = vec![NONE; (nx * ny) as usize];
-        for (i, &(x, y)) in r.cells.iter().enumerate() {
-            lookup[(y as i64 * nx + x as i64) as usize] = i as u32;
-        }
-        let at = |x: i64, y: i64| {
-            if x < 0 || y < 0 || x >= nx || y >= ny {
-                NONE
-            } else {
-                lookup[(y * nx + x) as usize]
-            }
-        };
-        let nbr = r
-            .cells
-            .iter()
-            .map(|&(x, y)| {
-                let (x, y) = (x as i64, y as i64);
-                [at(x - 1, y), at(x + 1, y), at(x, y - 1), at(x, y + 1)]
-            })
-            .collect();
-        let temp = c(&r.temp)?;
-        let (ox, oy) = (c(&r.origin.0)?, c(&r.origin.1)?);
+        let (lookup, nbr) = graph(r);
         let g_ref = (l.mul_ratio(nx, 2), l.mul_ratio(ny, 2));
-        let half = l.mul_ratio(1, 2);
-        let init_temp = match &r.hot {
-            None => vec![temp; r.cells.len()],
-            Some((rect, t)) => {
-                let t = c(t)?;
-                let (x0, y0, x1, y1) = (
-                    c(&rect.x_min)?,
-                    c(&rect.y_min)?,
-                    c(&rect.x_max)?,
-                    c(&rect.y_max)?,
-                );
-                r.cells
-                    .iter()
-                    .map(|&(x, y)| {
-                        let cx = ox.add(l.mul_ratio(x as i64, 1)).add(half);
-                        let cy = oy.add(l.mul_ratio(y as i64, 1)).add(half);
-                        if cx >= x0 && cx <= x1 && cy >= y0 && cy <= y1 {
-                            t
-                        } else {
-                            temp
-                        }
-                    })
-                    .collect()
-            }
-        };
+        let (ox, oy) = r.origin;
         // Degrees to radians: π/180 from its decimal expansion, rounded once.
         let deg = N::from_decimal(
             crate::num::Decimal::parse("0.0174532925199432957692369").expect("constant"),
@@ -181,34 +139,21 @@ impl<N: Real> FuelP<N> {
         let path = r
             .path
             .iter()
-            .map(|(s, x, y, a)| Ok((*s, c(x)?, c(y)?, c(a)?.mul(deg))))
-            .collect::<Result<Vec<_>, ParamError>>()?;
-        let kappa = c(&r.lambda)?.mul(dt).div(cap);
-        let eta = c(&r.h)?.mul(dt).div(c(&r.c_v)?.mul(l));
-        // The explicit update is stable (no cell overshoots its neighbours) only while
-        // 4 κ + 4 η <= 1; beyond, refuse rather than oscillate.
-        if kappa.add(eta).mul_ratio(4, 1) > N::ONE {
-            return Err(crate::scene::SceneError {
-                file: sc.file.clone(),
-                line: r.lambda.loc.line,
-                col: r.lambda.loc.col,
-                key: r.lambda.key.clone(),
-                msg: format!(
-                    "eq. (14) is unstable here: 4 (lambda dt / (c_v L^2) + h dt / (c_v L)) = {:.3} > 1; lower lambda, h or dt, or raise c_v or cell",
-                    kappa.add(eta).mul_ratio(4, 1).to_f64()
-                ),
-            });
-        }
+            .map(|&(s, x, y, a)| (s, x, y, a.mul(deg)))
+            .collect();
+        let kappa = r.lambda.mul(dt).div(cap);
+        let eta = r.h.mul(dt).div(r.c_v.mul(l));
+        check_stable(file, r, kappa, eta)?;
         Ok(FuelP {
             name: r.name.clone(),
             stream: rng::stream_for(&format!("fuel:{}", r.name)),
             l,
             kappa,
-            sigma: c(&r.c_s)?.div(cap),
+            sigma: r.c_s.div(cap),
             eta,
-            t_ign: c(&r.ignition)?,
+            t_ign: r.ignition,
             emit: r.emit,
-            t0: c(&r.t0)?,
+            t0: r.t0,
             solid_when_extinguished: r.solid_when_extinguished,
             nx,
             ny,
@@ -216,7 +161,7 @@ impl<N: Real> FuelP<N> {
             lookup,
             nbr,
             init_fuel: r.fuel,
-            init_temp,
+            init_temp: init_temps(r),
             g_ref,
             path,
             rest: Pose {
@@ -244,4 +189,76 @@ impl<N: Real> FuelP<N> {
     pub fn neighbours_active(&self, s: &FuelState<N>, i: usize) -> u32 {
         self.nbr[i].iter().filter(|&&j| s.active(j)).count() as u32
     }
+}
+
+/// The node of each grid position, and each node's neighbours (-x, +x, -y, +y).
+fn graph<N: Real>(r: &FuelRegion<N>) -> (Vec<u32>, Vec<[u32; 4]>) {
+    let (nx, ny) = (r.nx as i64, r.ny as i64);
+    let mut lookup = vec![NONE; (nx * ny) as usize];
+    for (i, &(x, y)) in r.cells.iter().enumerate() {
+        lookup[(y as i64 * nx + x as i64) as usize] = i as u32;
+    }
+    let at = |x: i64, y: i64| {
+        if x < 0 || y < 0 || x >= nx || y >= ny {
+            NONE
+        } else {
+            lookup[(y * nx + x) as usize]
+        }
+    };
+    let nbr = r
+        .cells
+        .iter()
+        .map(|&(x, y)| {
+            let (x, y) = (x as i64, y as i64);
+            [at(x - 1, y), at(x + 1, y), at(x, y - 1), at(x, y + 1)]
+        })
+        .collect();
+    (lookup, nbr)
+}
+
+/// Each cell's starting temperature: `hot` inside its box (by the cell's centre), else `temp`.
+fn init_temps<N: Real>(r: &FuelRegion<N>) -> Vec<N> {
+    let Some((rect, t)) = &r.hot else {
+        return vec![r.temp; r.cells.len()];
+    };
+    let (l, (ox, oy)) = (r.cell, r.origin);
+    let half = l.mul_ratio(1, 2);
+    r.cells
+        .iter()
+        .map(|&(x, y)| {
+            let cx = ox.add(l.mul_ratio(x as i64, 1)).add(half);
+            let cy = oy.add(l.mul_ratio(y as i64, 1)).add(half);
+            let inside =
+                cx >= rect.x_min && cx <= rect.x_max && cy >= rect.y_min && cy <= rect.y_max;
+            if inside {
+                *t
+            } else {
+                r.temp
+            }
+        })
+        .collect()
+}
+
+/// The explicit update of eq. (14) is stable (no cell overshoots its neighbours) only while
+/// 4 κ + 4 η <= 1; beyond, the scene is refused rather than oscillate.
+fn check_stable<N: Real>(
+    file: &str,
+    r: &FuelRegion<N>,
+    kappa: N,
+    eta: N,
+) -> Result<(), SceneError> {
+    let four = kappa.add(eta).mul_ratio(4, 1);
+    if four <= N::ONE {
+        return Ok(());
+    }
+    Err(SceneError {
+        file: file.to_string(),
+        line: r.loc.line,
+        col: r.loc.col,
+        key: format!("{}.lambda", r.key),
+        msg: format!(
+            "eq. (14) is unstable here: 4 (lambda dt / (c_v L^2) + h dt / (c_v L)) = {:.3} > 1; lower lambda, h or dt, or raise c_v or cell",
+            four.to_f64()
+        ),
+    })
 }

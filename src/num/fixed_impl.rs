@@ -30,7 +30,7 @@ macro_rules! round_shr {
 }
 
 macro_rules! impl_fixed {
-    ($T:ty, $name:literal, $R:ty, $W:ty, $U:ty, $F:expr, fast_exp = $fast:expr, narrow = $narrow:expr, acc64 = $acc64:ident) => {
+    ($T:ty, $name:literal, $R:ty, $W:ty, $U:ty, $F:expr, fast_exp = $fast:expr, narrow = $narrow:expr, lanes = $lanes:expr) => {
         impl Real for $T {
             const NAME: &'static str = $name;
             const ZERO: Self = <$T>::from_bits(0);
@@ -287,38 +287,7 @@ macro_rules! impl_fixed {
                 sat_from_wide(acc)
             }
 
-            #[inline]
-            fn raw32(s: &[Self]) -> Option<&[i32]> {
-                if !$narrow {
-                    return None;
-                }
-                // SAFETY: the `fixed` types are `repr(transparent)` over their raw integer,
-                // which is i32 for the narrow formats (checked at compile time below).
-                Some(unsafe { std::slice::from_raw_parts(s.as_ptr().cast::<i32>(), s.len()) })
-            }
-
-            #[inline]
-            fn to_raw32(self) -> i32 {
-                assert!($narrow);
-                self.to_bits() as i32
-            }
-
-            #[inline]
-            fn acc_raw_mut(s: &mut [$W]) -> Option<&mut [i64]> {
-                $acc64(s)
-            }
-
-            #[inline]
-            fn acc_from_raw(v: i64) -> $W {
-                assert!($narrow);
-                v as $W
-            }
-
-            #[inline]
-            fn from_raw_sum(acc: i64) -> Self {
-                assert!($narrow);
-                sat_from_wide(acc as $W)
-            }
+            const LANES: Option<crate::num::Lanes<Self>> = $lanes;
 
             #[inline]
             fn hash_bytes(self, out: &mut StateHasher) {
@@ -330,27 +299,6 @@ macro_rules! impl_fixed {
             }
         }
     };
-}
-
-// `raw32` reads the narrow formats' slices as i32.
-const _: () = assert!(
-    std::mem::size_of::<I16F16>() == 4
-        && std::mem::align_of::<I16F16>() == 4
-        && std::mem::size_of::<I24F8>() == 4
-        && std::mem::align_of::<I24F8>() == 4
-);
-
-/// The i64 accumulators of the 32-bit formats, as themselves.
-#[inline]
-fn acc_is_i64(s: &mut [i64]) -> Option<&mut [i64]> {
-    Some(s)
-}
-
-/// The i128 accumulators of the 64-bit formats: not the vector kernels' i64.
-#[inline]
-fn acc_not_i64(s: &mut [i128]) -> Option<&mut [i64]> {
-    let _ = s;
-    None
 }
 
 /// Saturating narrowing from a wide intermediate, counted. Saturation is symmetric: to MAX
@@ -406,7 +354,7 @@ mod i16f16 {
         16,
         fast_exp = true,
         narrow = true,
-        acc64 = acc_is_i64
+        lanes = Some(crate::num::Lanes::OF)
     );
 }
 mod i32f32 {
@@ -421,7 +369,7 @@ mod i32f32 {
         32,
         fast_exp = false,
         narrow = false,
-        acc64 = acc_not_i64
+        lanes = None
     );
 }
 mod i24f8 {
@@ -436,7 +384,7 @@ mod i24f8 {
         8,
         fast_exp = true,
         narrow = true,
-        acc64 = acc_is_i64
+        lanes = Some(crate::num::Lanes::OF)
     );
 }
 mod i48f16 {
@@ -451,6 +399,6 @@ mod i48f16 {
         16,
         fast_exp = true,
         narrow = false,
-        acc64 = acc_not_i64
+        lanes = None
     );
 }

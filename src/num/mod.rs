@@ -22,12 +22,14 @@ mod fixed_impl;
 mod float_impl;
 pub(crate) mod lanes;
 pub mod qmath;
+mod raw32;
 pub mod recip;
 pub mod sat;
 pub mod vector;
 
 pub use decimal::Decimal;
 pub use fixed_impl::{I16F16, I24F8, I32F32, I48F16};
+pub use raw32::{Lanes, Raw32};
 
 use std::fmt::Debug;
 
@@ -135,34 +137,9 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     /// Saturates the accumulated sum once.
     fn acc_finish(acc: Self::Acc) -> Self;
 
-    /// For the formats stored in 32 bits (I16F16, I24F8): the raw bits of a slice, which the
-    /// vector kernels read; `None` for the others.
-    fn raw32(s: &[Self]) -> Option<&[i32]> {
-        let _ = s;
-        None
-    }
-    /// The raw bits of a value of a 32-bit format (`raw32` is `Some`).
-    fn to_raw32(self) -> i32 {
-        unreachable!("{} is not a 32-bit format", Self::NAME)
-    }
-    /// A wide sum of raw bits from a vector kernel, saturated once, as `acc_finish` does
-    /// (32-bit formats, whose `Acc` is i64).
-    fn from_raw_sum(acc: i64) -> Self {
-        let _ = acc;
-        unreachable!("{} is not a 32-bit format", Self::NAME)
-    }
-
-    /// For the 32-bit formats (whose `Acc` is i64): accumulators as the raw i64 sums the
-    /// vector kernels add into; `None` for the others.
-    fn acc_raw_mut(s: &mut [Self::Acc]) -> Option<&mut [i64]> {
-        let _ = s;
-        None
-    }
-    /// A raw i64 sum from a vector kernel as an accumulator (32-bit formats).
-    fn acc_from_raw(v: i64) -> Self::Acc {
-        let _ = v;
-        unreachable!("{} is not a 32-bit format", Self::NAME)
-    }
+    /// The raw-bit access of the vector kernels: `Some` exactly for the formats stored in
+    /// 32 bits, which implement [`Raw32`] (so no other format can be read as lanes).
+    const LANES: Option<Lanes<Self>> = None;
 
     /// The bits of the value in little-endian order, for the state hash.
     fn hash_bytes(self, out: &mut crate::hash::StateHasher);
@@ -170,35 +147,48 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn to_f64(self) -> f64;
 }
 
-/// The formats a scene can name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Numeric {
-    I16F16,
-    I32F32,
-    I24F8,
-    I48F16,
-    F64,
+/// The one list of number formats a scene can name: variant, type, name. `Numeric`, its
+/// names (for `--numeric`, its help and the error messages) and [`with_numeric!`] are all
+/// made from it. To add a format: implement [`Real`] for it (`fixed_impl.rs`), add a line
+/// here, and, if it is stored in 32 bits, implement [`Raw32`] for it.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __numeric_list {
+    ($cb:ident ! ($($pre:tt)*)) => {
+        $crate::$cb! {$($pre)*
+            [I16F16, $crate::num::I16F16, "I16F16"]
+            [I32F32, $crate::num::I32F32, "I32F32"]
+            [I24F8, $crate::num::I24F8, "I24F8"]
+            [I48F16, $crate::num::I48F16, "I48F16"]
+            [F64, f64, "f64"]
+        }
+    };
 }
 
-impl Numeric {
-    pub const ALL: [Numeric; 5] = [
-        Numeric::I16F16,
-        Numeric::I32F32,
-        Numeric::I24F8,
-        Numeric::I48F16,
-        Numeric::F64,
-    ];
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __numeric_enum {
+    ($([$v:ident, $ty:ty, $name:literal])*) => {
+        /// The formats a scene can name.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Numeric { $($v),* }
 
-    pub fn name(self) -> &'static str {
-        match self {
-            Numeric::I16F16 => "I16F16",
-            Numeric::I32F32 => "I32F32",
-            Numeric::I24F8 => "I24F8",
-            Numeric::I48F16 => "I48F16",
-            Numeric::F64 => "f64",
+        impl Numeric {
+            /// Every format, in the list's order.
+            pub const ALL: [Numeric; [$($name),*].len()] = [$(Numeric::$v),*];
+            /// Their names, as scene files and the command line write them.
+            pub const NAMES: [&'static str; [$($name),*].len()] = [$($name),*];
+
+            pub fn name(self) -> &'static str {
+                match self { $(Numeric::$v => <$ty as $crate::num::Real>::NAME),* }
+            }
         }
-    }
+    };
+}
 
+__numeric_list!(__numeric_enum!());
+
+impl Numeric {
     pub fn parse(s: &str) -> Option<Numeric> {
         Numeric::ALL
             .into_iter()
@@ -210,27 +200,19 @@ impl Numeric {
 #[macro_export]
 macro_rules! with_numeric {
     ($numeric:expr, $N:ident => $body:expr) => {
+        $crate::__numeric_list!(__with_numeric!(($numeric) $N ($body)))
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __with_numeric {
+    (($numeric:expr) $N:ident ($body:expr) $([$v:ident, $ty:ty, $name:literal])*) => {
         match $numeric {
-            $crate::num::Numeric::I16F16 => {
-                type $N = $crate::num::I16F16;
+            $( $crate::num::Numeric::$v => {
+                type $N = $ty;
                 $body
-            }
-            $crate::num::Numeric::I32F32 => {
-                type $N = $crate::num::I32F32;
-                $body
-            }
-            $crate::num::Numeric::I24F8 => {
-                type $N = $crate::num::I24F8;
-                $body
-            }
-            $crate::num::Numeric::I48F16 => {
-                type $N = $crate::num::I48F16;
-                $body
-            }
-            $crate::num::Numeric::F64 => {
-                type $N = f64;
-                $body
-            }
+            } )*
         }
     };
 }

@@ -12,7 +12,7 @@ use crate::num::vector::Kernels;
 use crate::num::{sat, Real};
 use crate::particle::interaction_avx512 as avx512;
 use crate::particle::kernels::scaled_dist2;
-use crate::scene::params::ParticleP;
+use crate::particle::ParticleP;
 use crate::state::Particles;
 use rayon::prelude::*;
 
@@ -70,20 +70,24 @@ impl<N: Real> Neighbours<N> for AllPairs {
 /// so the pair's two directions share them.
 #[inline(always)]
 fn kernels<N: Real>(k: &ParticleP<N>, want: Wanted, dx: N, dy: N) -> (N, N) {
-    kernels_at(k, want, scaled_dist2(dx, dy, k.inv_d2), dx, dy)
+    kernels_at(k, want, scaled_dist2(dx, dy, k.k.inv_d2), dx, dy)
 }
 
 /// As [`kernels`], given s = d²/D².
 #[inline(always)]
 fn kernels_at<N: Real>(k: &ParticleP<N>, want: Wanted, s: N, dx: N, dy: N) -> (N, N) {
-    let g = if want.heat { k.tables.bell(s) } else { N::ZERO };
+    let g = if want.heat {
+        k.k.tables.bell(s)
+    } else {
+        N::ZERO
+    };
     let f = if want.force {
-        let s1 = if k.same_range {
+        let s1 = if k.k.same_range {
             s
         } else {
-            scaled_dist2(dx, dy, k.inv_d1_2)
+            scaled_dist2(dx, dy, k.k.inv_d1_2)
         };
-        k.tables.force(s1)
+        k.k.tables.force(s1)
     } else {
         N::ZERO
     };
@@ -271,11 +275,11 @@ fn both_ways<N: Real>(
     let (dx, dy) = (xj.sub(xi), yj.sub(yi));
     let (rx, ry) = (xi.sub(xj), yi.sub(yj));
     let exact_mirror = rx == dx.neg() && ry == dy.neg();
-    let s = scaled_dist2(dx, dy, k.inv_d2);
+    let s = scaled_dist2(dx, dy, k.k.inv_d2);
     // Most candidates lie beyond D. With D1 <= D they lie beyond D1 too (s1 >= s: 1/D1² >=
     // 1/D² and rounding is monotonic), every term is an exact zero, and skipping them
     // changes no bit.
-    if exact_mirror && s >= N::ONE && (!want.force || k.d1_within_d) {
+    if exact_mirror && s >= N::ONE && (!want.force || k.k.d1_within_d) {
         return;
     }
     let mut other = PairSums::<N>::new();
@@ -378,15 +382,25 @@ impl<N: Real> PairPass<'_, N> {
 
     /// Particle i against the candidates lo..hi: the vector kernel as far as it goes; a
     /// group it hands back (a saturating lane), and everything without it, is scalar.
-    fn run(&self, w: &mut Window<N>, i: usize, pi: (N, N, N), (lo, hi): (usize, usize), me: &mut PairSums<N>) {
+    fn run(
+        &self,
+        w: &mut Window<N>,
+        i: usize,
+        pi: (N, N, N),
+        (lo, hi): (usize, usize),
+        me: &mut PairSums<N>,
+    ) {
         let mut j = lo;
         while j < hi {
-            let vector = self.vector.as_ref().and_then(|v| vector_pairs(v, w, i, j, hi));
+            let vector = self
+                .vector
+                .as_ref()
+                .and_then(|v| vector_pairs(v, w, i, j, hi));
             let end = match vector {
                 Some((sums, stop)) => {
-                    me.h = N::acc_merge(me.h, N::acc_from_raw(sums[0]));
-                    me.fx = N::acc_merge(me.fx, N::acc_from_raw(sums[1]));
-                    me.fy = N::acc_merge(me.fy, N::acc_from_raw(sums[2]));
+                    me.h = N::acc_merge(me.h, sums[0]);
+                    me.fx = N::acc_merge(me.fx, sums[1]);
+                    me.fy = N::acc_merge(me.fy, sums[2]);
                     match stop {
                         None => break,
                         // The group of eight from s (from j on).
@@ -513,7 +527,7 @@ fn trim_width<N: Real>(
         let fine = |inv: N| {
             scaled_dist2(probe, N::ZERO, inv) >= N::ONE && scaled_dist2(three, three, inv) < N::MAX
         };
-        fine(k.inv_d2) && (!want.force || fine(k.inv_d1_2))
+        fine(k.k.inv_d2) && (!want.force || fine(k.k.inv_d1_2))
     });
     ok.then_some(w)
 }
@@ -580,50 +594,56 @@ fn vector_consts<'a, N: Real>(
     ys: &'a [N],
     ts: &'a [N],
 ) -> Option<avx512::Consts<'a>> {
-    let (bits, bell, force) = k.tables.columns()?;
+    let (bits, bell, force) = k.k.tables.columns()?;
+    let l = N::LANES?;
     avx512::Consts::new(avx512::Raw {
         frac: N::FRAC_BITS,
-        inv_d2: N::raw32(std::slice::from_ref(&k.inv_d2))?[0],
-        inv_d1_2: N::raw32(std::slice::from_ref(&k.inv_d1_2))?[0],
-        same_range: k.same_range,
+        inv_d2: l.one(&k.k.inv_d2),
+        inv_d1_2: l.one(&k.k.inv_d1_2),
+        same_range: k.k.same_range,
         heat: want.heat,
         force: want.force,
         table_bits: bits,
-        bell_peak: N::raw32(std::slice::from_ref(&k.tables.peaks().0))?[0],
+        bell_peak: l.one(&k.k.tables.peaks().0),
         force_bound: {
-            let k1 = if k.same_range { k.inv_d2 } else { k.inv_d1_2 };
-            let k1 = N::raw32(std::slice::from_ref(&k1))?[0] as i64;
-            let force = N::raw32(force)?;
+            let k1 = if k.k.same_range {
+                k.k.inv_d2
+            } else {
+                k.k.inv_d1_2
+            };
+            let k1 = l.one(&k1) as i64;
+            let force = (l.raw)(force);
             let shift = N::FRAC_BITS.checked_sub(bits)?;
-            k.tables
+            k.k.tables
                 .vector_bound(k1, |k1| avx512::force_bound(N::FRAC_BITS, shift, k1, force))
         },
-        nonnegative: k.tables.nonnegative(),
-        bell: N::raw32(bell)?,
-        force_t: N::raw32(force)?,
-        xs: N::raw32(xs)?,
-        ys: N::raw32(ys)?,
-        ts: N::raw32(ts)?,
+        nonnegative: k.k.tables.nonnegative(),
+        bell: (l.raw)(bell),
+        force_t: (l.raw)(force),
+        xs: (l.raw)(xs),
+        ys: (l.raw)(ys),
+        ts: (l.raw)(ts),
     })
 }
 
 /// The vector kernel on the pairs of i with j in lo..hi, into the window: i's raw sums and
-/// where it stopped (`None` if the window is not raw, which the 32-bit formats' is).
+/// where it stopped (`None` for a format without lanes: only the 32-bit formats have them).
 fn vector_pairs<N: Real>(
     v: &avx512::Consts,
     w: &mut Window<N>,
     i: usize,
     lo: usize,
     hi: usize,
-) -> Option<([i64; 3], Option<usize>)> {
-    let from = w.from;
+) -> Option<([N::Acc; 3], Option<usize>)> {
+    let (from, l) = (w.from, N::LANES?);
     let mut win = avx512::Win {
         from,
-        h: N::acc_raw_mut(&mut w.h)?,
-        fx: N::acc_raw_mut(&mut w.fx)?,
-        fy: N::acc_raw_mut(&mut w.fy)?,
+        h: (l.acc_raw_mut)(&mut w.h),
+        fx: (l.acc_raw_mut)(&mut w.fx),
+        fy: (l.acc_raw_mut)(&mut w.fy),
     };
-    Some(v.pairs(i, lo, hi, &mut win))
+    let (sums, stop) = v.pairs(i, lo, hi, &mut win);
+    Some((sums.map(l.acc_from_raw), stop))
 }
 
 /// The same sums over all pairs, O(N²): the reference the grid must match.
@@ -644,9 +664,9 @@ pub fn heat_at<N: Real>(
 ) -> N {
     let mut h = N::ACC_ZERO;
     near.visit(px, py, |j| {
-        let s = scaled_dist2(ps.x[j].sub(px), ps.y[j].sub(py), k.inv_d2);
+        let s = scaled_dist2(ps.x[j].sub(px), ps.y[j].sub(py), k.k.inv_d2);
         if s < N::ONE {
-            h = N::acc_add(h, k.tables.bell(s).mul(ps.temp[j]));
+            h = N::acc_add(h, k.k.tables.bell(s).mul(ps.temp[j]));
         }
     });
     N::acc_finish(h)

@@ -103,9 +103,9 @@ impl<N: Real> KernelTables<N> {
         // (about a millisecond for 2^16 cells) rather than in the first step.
         let vector_bound = Arc::new(OnceLock::new());
         let k1 = inv_square(d1);
-        if let (Some(raw), Some(k1)) = (N::raw32(&force_t), N::raw32(std::slice::from_ref(&k1))) {
-            let (k1, shift) = (k1[0] as i64, N::FRAC_BITS - bits);
-            let _ = vector_bound.set((k1, force_bound(N::FRAC_BITS, shift, k1, raw)));
+        if let Some(l) = N::LANES {
+            let (k1, shift) = (l.one(&k1) as i64, N::FRAC_BITS - bits);
+            let _ = vector_bound.set((k1, force_bound(N::FRAC_BITS, shift, k1, (l.raw)(&force_t))));
         }
         KernelTables {
             bits,

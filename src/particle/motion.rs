@@ -8,9 +8,10 @@
 //! velocity relaxes towards u + F dt (see `MotionClock`), and the age (counted in scene
 //! steps) advances on the last substep only.
 
+use crate::clock::MotionClock;
 use crate::num::{sat, Real};
 use crate::particle::interaction::Sums;
-use crate::scene::params::{MotionClock, ParticleP};
+use crate::particle::ParticleP;
 use crate::state::Particles;
 use rayon::prelude::*;
 
@@ -36,15 +37,14 @@ pub fn advance<N: Real>(
     inp: &Inputs<N>,
     age: bool,
 ) {
-    let chunks = ps
-        .x
-        .par_chunks_mut(CHUNK)
-        .zip(ps.y.par_chunks_mut(CHUNK))
-        .zip(ps.vx.par_chunks_mut(CHUNK))
-        .zip(ps.vy.par_chunks_mut(CHUNK))
-        .zip(ps.temp.par_chunks_mut(CHUNK))
-        .zip(ps.age.par_chunks_mut(CHUNK))
-        .enumerate();
+    let chunks =
+        ps.x.par_chunks_mut(CHUNK)
+            .zip(ps.y.par_chunks_mut(CHUNK))
+            .zip(ps.vx.par_chunks_mut(CHUNK))
+            .zip(ps.vy.par_chunks_mut(CHUNK))
+            .zip(ps.temp.par_chunks_mut(CHUNK))
+            .zip(ps.age.par_chunks_mut(CHUNK))
+            .enumerate();
     sat::par_for_each(chunks, |(c, (((((x, y), vx), vy), temp), age_col))| {
         let cols = Columns {
             x,
@@ -89,11 +89,11 @@ fn advance_chunk<N: Real>(
             Some((fx, fy)) => (fx[i], fy[i]),
             None => (N::ZERO, N::ZERO),
         };
-        let mut ay = k.h.mul(t);
+        let mut ay = k.c.h.mul(t);
         let mut ax = N::ZERO;
         if let (true, Some(s)) = (inp.force, inp.sums) {
-            ax = k.s.mul(s.fx[i]);
-            ay = ay.add(k.s.mul(s.fy[i]));
+            ax = k.c.s.mul(s.fx[i]);
+            ay = ay.add(k.c.s.mul(s.fy[i]));
         }
         ux = ux.add(ax.mul(force_dt));
         uy = uy.add(ay.mul(force_dt));

@@ -9,11 +9,11 @@ use super::filter::low_pass;
 use super::raster::ZBuffer;
 use super::streamlines::{Segment, ToPixels};
 use super::RenderOpts;
+use super::Snapshot;
 use crate::fuel::CellState;
 use crate::hash::StateHasher;
 use crate::num::Real;
 use crate::obstacle;
-use crate::step::Engine;
 
 pub const BACKGROUND: [u8; 3] = [8, 8, 12];
 pub const OBSTACLE: [u8; 3] = [80, 84, 96];
@@ -72,27 +72,28 @@ pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> 
 }
 
 /// The scene underneath: obstacles and fuel cells, sampled at pixel centres.
-fn background<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, w: usize, h: usize) -> Vec<[u8; 3]> {
-    let p = &eng.params;
-    let shapes = eng.obstacles_at(eng.world.step);
-    let poses: Vec<_> = p.fuels.iter().map(|f| f.pose_at(eng.world.step)).collect();
+fn background<N: Real>(s: &Snapshot<N>, px: &ToPixels<N>, w: usize, h: usize) -> Vec<[u8; 3]> {
+    let (shapes, poses) = (&s.shapes, &s.poses);
     let mut out = vec![BACKGROUND; w * h];
-    if shapes.is_empty() && p.fuels.is_empty() {
+    if shapes.is_empty() && s.fuels.is_empty() {
         return out;
     }
     for y in 0..h {
-        let wy = p.height.sub(N::ratio(2 * y as i64 + 1, 2).div(px.scale));
+        let wy = s
+            .domain
+            .height
+            .sub(N::ratio(2 * y as i64 + 1, 2).div(px.scale));
         for x in 0..w {
             let wx = N::ratio(2 * x as i64 + 1, 2).div(px.scale);
-            if obstacle::inside_any(&shapes, wx, wy) {
+            if obstacle::inside_any(shapes, wx, wy) {
                 out[y * w + x] = OBSTACLE;
                 continue;
             }
-            for (r, f) in p.fuels.iter().enumerate() {
+            for (r, f) in s.fuels.iter().enumerate() {
                 let (gx, gy) = poses[r].to_grid(f.g_ref, wx, wy);
                 let c = f.cell_at(gx, gy);
                 if c != crate::fuel::NONE {
-                    out[y * w + x] = match eng.world.fuels[r].state(f, c as usize) {
+                    out[y * w + x] = match s.world.fuels[r].state(f, c as usize) {
                         CellState::Unburnt => [110, 70, 35],
                         CellState::Burning => [200, 90, 20],
                         CellState::Extinguished => [40, 38, 36],
@@ -106,17 +107,17 @@ fn background<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, w: usize, h: usize) ->
 
 /// Draws a frame from the streamlines of the last steps.
 pub fn render<N: Real>(
-    eng: &Engine<N>,
+    snap: &Snapshot<N>,
     px: &ToPixels<N>,
     steps: &[Vec<Segment>],
     o: &RenderOpts,
 ) -> Frame {
-    render_layers(eng, px, steps, o).0
+    render_layers(snap, px, steps, o).0
 }
 
 /// A frame and its unfiltered flame and smoke ridge buffers.
 pub fn render_layers<N: Real>(
-    eng: &Engine<N>,
+    snap: &Snapshot<N>,
     px: &ToPixels<N>,
     steps: &[Vec<Segment>],
     o: &RenderOpts,
@@ -133,7 +134,7 @@ pub fn render_layers<N: Real>(
     let (mut f, mut sm) = (Vec::new(), Vec::new());
     low_pass(&flame.data, w, h, &mut f);
     low_pass(&smoke.data, w, h, &mut sm);
-    let bg = background(eng, px, w, h);
+    let bg = background(snap, px, w, h);
     let rgb = compose(&bg, &f, &sm, o);
     let mut frame = Frame {
         width: o.width,
@@ -141,17 +142,17 @@ pub fn render_layers<N: Real>(
         rgb,
     };
     if o.vortices {
-        overlay_vortices(eng, px, &mut frame);
+        overlay_vortices(snap, px, &mut frame);
     }
     if o.arrows {
-        overlay_arrows(eng, px, &mut frame);
+        overlay_arrows(snap, px, &mut frame);
     }
     (frame, flame, smoke)
 }
 
 /// Vortices as rings of radius R (blue counter-clockwise, green clockwise), as in figure 1.
-fn overlay_vortices<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
-    let v = &eng.world.vortices;
+fn overlay_vortices<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame) {
+    let v = &snap.world.vortices;
     let (w, h) = (f.width as i64, f.height as i64);
     for i in 0..v.len() {
         let c = px.q8(v.x[i], v.y[i]);
@@ -178,10 +179,10 @@ fn overlay_vortices<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
 
 /// The field's velocity (vortices and wind) as arrows on a 32-pixel lattice: a line from
 /// each lattice point along the velocity (0.1 s of travel), its head marked.
-fn overlay_arrows<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
+fn overlay_arrows<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame) {
     let mut view = crate::field::FieldView::new();
-    view.build(&eng.world.vortices);
-    let wind = crate::field::wind_at(&eng.params.wind, eng.world.step);
+    view.build(&snap.world.vortices);
+    let wind = snap.wind;
     let (w, h) = (f.width as i64, f.height as i64);
     let mut plot = |x: i64, y: i64, col: [u8; 3]| {
         if x >= 0 && y >= 0 && x < w && y < h {
@@ -193,7 +194,7 @@ fn overlay_arrows<N: Real>(eng: &Engine<N>, px: &ToPixels<N>, f: &mut Frame) {
     for gy in (16..h).step_by(32) {
         for gx in (16..w).step_by(32) {
             let wx = N::from_int(gx).div(px.scale);
-            let wy = eng.params.height.sub(N::from_int(gy).div(px.scale));
+            let wy = snap.domain.height.sub(N::from_int(gy).div(px.scale));
             let (vx, vy) = view.velocity_at(wx, wy, None);
             let (vx, vy) = (vx.add(wind.0), vy.add(wind.1));
             let a = px.q8(wx, wy);

@@ -8,8 +8,8 @@ use super::stats::StatsRow;
 use super::traces::Traces;
 use crate::fuel::CellState;
 use crate::num::Real;
+use crate::obstacle::Shape;
 use crate::scene::params::Params;
-use crate::scene::params::Shape;
 use crate::scene::Kind;
 use crate::state::World;
 use crate::step::Engine;
@@ -153,15 +153,15 @@ pub fn draw_all<N: Real>(
             draw_fuel_map(
                 &dir.join(format!("fuel_temp_{step:05}.png")),
                 &format!("Fuel cell temperature, step {step}"),
-                p.width.to_f64(),
-                p.height.to_f64(),
+                p.domain.width.to_f64(),
+                p.domain.height.to_f64(),
                 map,
             )?;
         }
     }
     let mut fitted = None;
     if let (Some(r), false) = (&p.random, s.birth_radii.is_empty()) {
-        let (a, b) = (r.r_min.to_f64(), r.r_max.to_f64());
+        let (a, b) = (r.c.radius_min.to_f64(), r.c.radius_max.to_f64());
         let e: Vec<f64> = edges.iter().map(|e| e.to_f64()).collect();
         let n = s.birth_radii.len() as f64;
         let counts = radius_law::bin_counts(&s.birth_radii, &e);
@@ -170,7 +170,7 @@ pub fn draw_all<N: Real>(
             .enumerate()
             .map(|(k, &c)| (e[k], e[k + 1], c as f64 / (n * (e[k + 1] - e[k]))))
             .collect();
-        let pe = r.exponent.to_f64();
+        let pe = r.c.size_exponent.to_f64();
         let law: Vec<(f64, f64)> = (0..=200)
             .map(|i| {
                 let x = a * (b / a).powf(i as f64 / 200.0);
@@ -309,8 +309,8 @@ pub fn draw_all<N: Real>(
     }
     let w = &eng.world;
     let snap = Snapshot {
-        width: p.width.to_f64(),
-        height: p.height.to_f64(),
+        width: p.domain.width.to_f64(),
+        height: p.domain.height.to_f64(),
         particles: (0..w.particles.len())
             .map(|i| {
                 (
@@ -361,7 +361,7 @@ pub fn draw_all<N: Real>(
         &snap,
     )?;
 
-    let alpha = p.p.alpha.to_f64();
+    let alpha = p.p.c.alpha.to_f64();
     for (id, tr) in &traces.particles {
         let sim: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, q.1)).collect();
         // The first sighting is after the particle's first step: T0 = T / alpha^age there.

@@ -6,8 +6,8 @@ use super::RunError;
 use crate::num::Real;
 use crate::render::composite::{render, render_layers, Frame};
 use crate::render::streamlines::{positions, segments, Segment, ToPixels};
-use crate::render::RenderOpts;
 use crate::render::ZBuffer;
+use crate::render::{RenderOpts, Snapshot};
 use crate::state::World;
 use crate::step::Engine;
 use std::collections::VecDeque;
@@ -29,7 +29,7 @@ impl<N: Real> Exposure<N> {
     pub fn new(opts: RenderOpts, eng: &Engine<N>) -> Exposure<N> {
         let p = &eng.params;
         Exposure {
-            px: ToPixels::new(opts.width, p.width, p.height),
+            px: ToPixels::new(opts.width, p.domain.width, p.domain.height),
             t_ref: (
                 N::from_decimal(opts.t_ref).unwrap_or(N::ONE),
                 N::from_decimal(opts.smoke_t_ref).unwrap_or(N::ONE),
@@ -63,13 +63,19 @@ impl<N: Real> Exposure<N> {
 
     pub fn frame(&self, eng: &Engine<N>) -> Frame {
         let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();
-        render(eng, &self.px, &steps, &self.opts)
+        render(
+            &Snapshot::of(&eng.world, &eng.params),
+            &self.px,
+            &steps,
+            &self.opts,
+        )
     }
 
     /// The frame with its ridge buffers, and the longest streamline of the last step.
     pub fn layers(&self, eng: &Engine<N>) -> (Frame, ZBuffer, ZBuffer, Option<Segment>) {
         let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();
-        let (f, fl, sm) = render_layers(eng, &self.px, &steps, &self.opts);
+        let snap = Snapshot::of(&eng.world, &eng.params);
+        let (f, fl, sm) = render_layers(&snap, &self.px, &steps, &self.opts);
         let len2 = |s: &Segment| (s.b.0 - s.a.0).pow(2) + (s.b.1 - s.a.1).pow(2);
         let longest = self
             .ring

@@ -79,7 +79,7 @@ pub fn render_one(scene: &Scene, step: u64, out: &Path, force: bool) -> Result<u
     outdir::check_file(out, force, plots::is_kaen_png)?;
     crate::with_numeric!(scene.numeric, N => {
         let params = Params::<N>::from_scene(scene).map_err(RunError::Scene)?;
-        let opts = scene.render.clone().unwrap_or_else(|| crate::render::RenderOpts::default_for(scene));
+        let opts = scene.render.clone().unwrap_or_else(|| crate::render::RenderOpts::default_for(&scene.domain));
         let mut eng = Engine::new(params);
         let mut ex = frames::Exposure::new(opts, &eng);
         for _ in 0..step {

@@ -43,8 +43,8 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
     let side_n =
         N::from_decimal(crate::num::Decimal::parse(&format!("{side:.3}")).expect("decimal"))
             .unwrap_or(N::MAX);
-    p.width = side_n;
-    p.height = side_n;
+    p.domain.width = side_n;
+    p.domain.height = side_n;
     p.random = None;
     p.scripted.clear();
     p.obstacles.clear();
@@ -53,9 +53,9 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
     for s in &mut p.sources {
         s.rate = 0;
     }
-    p.p.flame_death_temp = None;
-    p.p.lifetime_steps = None;
-    p.p.smoke_temp = None;
+    p.p.c.flame_death_temp = None;
+    p.p.c.flame_lifetime_steps = None;
+    p.p.c.smoke_temp = None;
     let mut plan = Plan::of(&p);
     // Keep the per-particle passes although nothing is emitted.
     plan = Plan {
@@ -78,11 +78,11 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
             .collect(),
         ..plan
     };
-    plan.heat = !p.p.beta.is_zero();
-    plan.force = !p.p.s.is_zero();
+    plan.heat = !p.p.c.beta.is_zero();
+    plan.force = !p.p.c.s.is_zero();
     let mut e = Engine::with_plan(p, plan);
     let mut rng = Stream::new(e.params.seed, 77);
-    let (w, h) = (e.params.width, e.params.height);
+    let (w, h) = (e.params.domain.width, e.params.domain.height);
     for id in 0..n {
         let (x, y) = (rng.range(N::ZERO, w), rng.range(N::ZERO, h));
         e.world.particles.push(id, Kind::Flame, x, y, N::ONE);

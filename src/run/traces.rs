@@ -63,7 +63,7 @@ impl Out {
 }
 
 impl Traces {
-    pub fn open(dir: &Path, o: &OutputOpts) -> Result<Traces, RunError> {
+    pub fn open<N: crate::num::Real>(dir: &Path, o: &OutputOpts<N>) -> Result<Traces, RunError> {
         Ok(Traces {
             p_out: if o.trace_particles.is_none() {
                 None

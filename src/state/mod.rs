@@ -6,7 +6,7 @@
 mod particles;
 mod vortices;
 
-pub use particles::Particles;
+pub use particles::{Kind, Particles};
 pub use vortices::{NewVortex, Phase, Vortices};
 
 use crate::fuel::FuelState;

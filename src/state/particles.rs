@@ -1,7 +1,6 @@
 use super::{compact, hash_vec};
 use crate::hash::StateHasher;
 use crate::num::Real;
-use crate::scene::Kind;
 
 /// Flame and smoke particles. `vx, vy` is the velocity computed in the last step: by eq. (6)
 /// as written, it moves the particle in the *next* step.
@@ -99,6 +98,30 @@ impl<N: Real> Particles<N> {
         h.write_len(self.age.len());
         for &a in &self.age {
             h.write_u32(a);
+        }
+    }
+}
+
+/// A particle's kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Flame = 0,
+    Smoke = 1,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Flame => "flame",
+            Kind::Smoke => "smoke",
+        }
+    }
+
+    pub fn by_name(s: &str) -> Option<Kind> {
+        match s {
+            "flame" => Some(Kind::Flame),
+            "smoke" => Some(Kind::Smoke),
+            _ => None,
         }
     }
 }

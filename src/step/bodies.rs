@@ -5,8 +5,8 @@ use crate::fuel::collide::Hit;
 use crate::fuel::geometry::Pose;
 use crate::fuel::{self as fuelmod, FuelState};
 use crate::num::Real;
-use crate::obstacle;
-use crate::scene::params::{Params, Shape};
+use crate::obstacle::{self, Shape};
+use crate::scene::params::Params;
 
 /// The bodies at the start and at the end of the step.
 #[derive(Clone, Debug)]
@@ -97,7 +97,17 @@ impl<'a, N: Real> Solids<'a, N> {
             for (r, f) in p.fuels.iter().enumerate() {
                 let vv = v.as_mut().map(|(a, c)| (&mut **a, &mut **c));
                 let (po, pn) = (&b.poses_old[r], &b.poses_new[r]);
-                match fuelmod::collide::collide(f, &self.fuels[r], po, pn, x, y, vv, prev, p.motion.dt) {
+                match fuelmod::collide::collide(
+                    f,
+                    &self.fuels[r],
+                    po,
+                    pn,
+                    x,
+                    y,
+                    vv,
+                    prev,
+                    p.motion.dt,
+                ) {
                     Hit::Clear => {}
                     Hit::Cell(c) => {
                         hit = true;
@@ -120,9 +130,11 @@ impl<'a, N: Real> Solids<'a, N> {
     /// Whether a point lies inside a solid fuel cell or an obstacle at the step's end.
     fn inside(&self, x: N, y: N) -> bool {
         let (p, b) = (self.p, self.b);
-        let in_fuel = p.fuels.iter().enumerate().any(|(r, f)| {
-            fuelmod::collide::inside(f, &self.fuels[r], &b.poses_new[r], x, y)
-        });
+        let in_fuel = p
+            .fuels
+            .iter()
+            .enumerate()
+            .any(|(r, f)| fuelmod::collide::inside(f, &self.fuels[r], &b.poses_new[r], x, y));
         in_fuel || obstacle::inside_any(&b.shapes_new, x, y)
     }
 }

@@ -12,9 +12,10 @@ use crate::fuel::FuelState;
 use crate::grid::Grid;
 use crate::num::vector::Kernels;
 use crate::num::{sat, Real};
+use crate::obstacle::Shape;
 use crate::particle::interaction::{self, Sums};
 use crate::rng::{Stream, STREAM_VORTEX_BIRTHS};
-use crate::scene::params::{Params, Shape};
+use crate::scene::params::Params;
 use crate::state::{Particles, Vortices, World};
 use bodies::Bodies;
 use std::time::{Duration, Instant};
@@ -101,9 +102,9 @@ impl<N: Real> Scratch<N> {
     fn new(params: &Params<N>) -> Scratch<N> {
         Scratch {
             view: FieldView::new(),
-            sampled: params
-                .field_grid
-                .map(|n| SampledField::new(N::ratio(1, n), params.width, params.height)),
+            sampled: params.field_grid.map(|n| {
+                SampledField::new(N::ratio(1, n), params.domain.width, params.domain.height)
+            }),
             grid: Grid::new(),
             field_x: Vec::new(),
             field_y: Vec::new(),
@@ -152,8 +153,9 @@ impl<N: Real> Engine<N> {
     pub fn with_plan(params: Params<N>, plan: Plan) -> Engine<N> {
         let mut scratch = Scratch::new(&params);
         if plan.has(Pass::Grid) {
-            let range = params.p.d.max(params.p.d1).max(N::EPS);
-            scratch.grid.configure(range, params.width, params.height);
+            let range = params.p.c.d.max(params.p.c.d1).max(N::EPS);
+            let d = &params.domain;
+            scratch.grid.configure(range, d.width, d.height);
         }
         Engine {
             world: World::at_start(&params),
@@ -223,7 +225,10 @@ impl<N: Real> Engine<N> {
 }
 
 /// The final state hash of a scene run for its steps on `kernels`, with no output.
-pub fn final_hash(scene: &crate::scene::Scene, kernels: Kernels) -> Result<u64, crate::scene::SceneError> {
+pub fn final_hash(
+    scene: &crate::scene::Scene,
+    kernels: Kernels,
+) -> Result<u64, crate::scene::SceneError> {
     crate::with_numeric!(scene.numeric, N => {
         let params = Params::<N>::from_scene(scene)?;
         let steps = params.steps;
@@ -249,7 +254,7 @@ impl<N: Real> World<N> {
             source_rngs: params
                 .sources
                 .iter()
-                .map(|s| Stream::new(params.seed, s.stream))
+                .map(|s| Stream::new(params.seed, crate::rng::stream_for(&s.name)))
                 .collect(),
             fuels: params.fuels.iter().map(FuelState::new).collect(),
             fuel_rngs: params

@@ -31,11 +31,11 @@ pub(super) fn vortex_births<N: Real>(e: &mut Engine<N>) -> Tally {
 }
 
 pub(super) fn scripted_vortices<N: Real>(e: &mut Engine<N>) -> Tally {
-    Tally::vortex_births(life::scripted_births(&mut e.world, &e.params))
+    Tally::vortex_births(life::scripted_births(&mut e.world, &e.params.scripted))
 }
 
 pub(super) fn emission<N: Real>(e: &mut Engine<N>) -> Tally {
-    Tally::particle_births(emission::emit(&mut e.world, &e.params))
+    Tally::particle_births(emission::emit(&mut e.world, &e.params.sources))
 }
 
 pub(super) fn fuel_emission<N: Real>(e: &mut Engine<N>) -> Tally {
@@ -121,15 +121,10 @@ pub(super) fn vortex_velocity<N: Real>(e: &mut Engine<N>) -> Tally {
     let buoy = e.plan.vortex_buoyancy.then_some(vmotion::Buoyancy {
         particles: &e.world.particles,
         near: &sc.grid,
+        k: &e.params.p,
+        force_dt: e.params.motion.force_dt,
     });
-    vmotion::velocities(
-        &sc.view,
-        sc.wind,
-        &e.params,
-        buoy,
-        &mut sc.vort_vx,
-        &mut sc.vort_vy,
-    );
+    vmotion::velocities(&sc.view, sc.wind, buoy, &mut sc.vort_vx, &mut sc.vort_vy);
     Tally::default()
 }
 
@@ -161,7 +156,8 @@ pub(super) fn vortex_motion<N: Real>(e: &mut Engine<N>) -> Tally {
     };
     let deaths = vmotion::advance(
         &mut w.vortices,
-        p,
+        p.motion.dt,
+        &p.domain,
         &sc.vort_vx,
         &sc.vort_vy,
         &mut collide,
@@ -207,7 +203,7 @@ pub(super) fn fuel_heat<N: Real>(e: &mut Engine<N>) -> Tally {
 }
 
 pub(super) fn smoke<N: Real>(e: &mut Engine<N>) -> Tally {
-    if let Some(t) = e.params.p.smoke_temp {
+    if let Some(t) = e.params.p.c.smoke_temp {
         let ps = &mut e.world.particles;
         for i in 0..ps.len() {
             if ps.kind[i] == Kind::Flame && ps.temp[i] < t {
@@ -219,7 +215,7 @@ pub(super) fn smoke<N: Real>(e: &mut Engine<N>) -> Tally {
 }
 
 pub(super) fn deaths<N: Real>(e: &mut Engine<N>) -> Tally {
-    let dead = death::remove_dead(&mut e.world.particles, &e.params, &mut e.scratch.keep);
+    let (p, keep) = (&e.params, &mut e.scratch.keep);
+    let dead = death::remove_dead(&mut e.world.particles, &p.p.c, &p.domain, keep);
     Tally::particle_deaths(dead)
 }
-

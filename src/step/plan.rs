@@ -64,12 +64,8 @@ impl Facts {
         let fuel_emits = p.fuels.iter().any(|f| f.emit > 0 && f.init_fuel > 0);
         let emitting_sources = p.sources.iter().any(|s| s.rate > 0);
         let particles = emitting_sources || fuel_emits;
-        let wind = p.wind.as_ref().is_some_and(|w| {
-            !w.vx.is_zero()
-                || !w.vy.is_zero()
-                || w.keys.iter().any(|k| !k.1.is_zero() || !k.2.is_zero())
-        });
-        let heat = particles && !p.p.beta.is_zero();
+        let wind = p.wind.as_ref().is_some_and(|w| w.blows());
+        let heat = particles && !p.p.c.beta.is_zero();
         Facts {
             vortices,
             random_vortices: p.random.is_some(),
@@ -80,12 +76,12 @@ impl Facts {
             particles,
             wind,
             heat,
-            force: particles && !p.p.s.is_zero(),
-            vortex_buoyancy: vortices && heat && p.vortex_buoyancy && !p.p.h.is_zero(),
+            force: particles && !p.p.c.s.is_zero(),
+            vortex_buoyancy: vortices && heat && p.vortex_buoyancy && !p.p.c.h.is_zero(),
             solids: !p.obstacles.is_empty() || !p.fuels.is_empty(),
             moving_bodies: p.obstacle_paths.iter().any(|k| !k.is_empty())
                 || p.fuels.iter().any(|f| f.moves()),
-            smoke: particles && p.p.smoke_temp.is_some(),
+            smoke: particles && p.p.c.smoke_temp.is_some(),
         }
     }
 }
@@ -285,7 +281,13 @@ impl Plan {
                 Group::Event => "step",
                 Group::Motion => "substep",
             };
-            s.push_str(&format!("{:>2}. {:<18} {:<8} {}\n", i + 1, p.name(), clock, why));
+            s.push_str(&format!(
+                "{:>2}. {:<18} {:<8} {}\n",
+                i + 1,
+                p.name(),
+                clock,
+                why
+            ));
         }
         if !self.skipped.is_empty() {
             s.push_str("not run:\n");

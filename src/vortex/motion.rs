@@ -6,10 +6,11 @@
 //! (dt: the motion clock's).
 //! A centre that leaves the domain dies; one that enters an obstacle bounces (SPEC 2.6).
 
+use crate::domain::Domain;
 use crate::field::FieldView;
 use crate::num::{sat, Real};
 use crate::particle::interaction::{heat_at, Neighbours};
-use crate::scene::params::Params;
+use crate::particle::ParticleP;
 use crate::state::{Particles, Vortices};
 use rayon::prelude::*;
 
@@ -17,13 +18,16 @@ use rayon::prelude::*;
 pub struct Buoyancy<'a, N: Real, G: Neighbours<N>> {
     pub particles: &'a Particles<N>,
     pub near: &'a G,
+    /// β and H (and the kernel of eq. (8)).
+    pub k: &'a ParticleP<N>,
+    /// The drag time 1/C that turns the force into a velocity (the scene's dt).
+    pub force_dt: N,
 }
 
 /// Velocities of all vortex centres at t (into `vx`, `vy`).
 pub fn velocities<N: Real, G: Neighbours<N>>(
     view: &FieldView<N>,
     wind: (N, N),
-    p: &Params<N>,
     buoy: Option<Buoyancy<N, G>>,
     vx: &mut Vec<N>,
     vy: &mut Vec<N>,
@@ -36,9 +40,9 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
         let (fx, fy) = view.velocity_at(view.x[i], view.y[i], Some(i));
         let mut uy = fy.add(wind.1);
         if let Some(b) = &buoy {
-            let h = heat_at(b.particles, b.near, &p.p, view.x[i], view.y[i]);
-            let t_c = p.p.beta.mul(h);
-            uy = uy.add(p.p.h.mul(t_c).mul(p.motion.force_dt));
+            let h = heat_at(b.particles, b.near, b.k, view.x[i], view.y[i]);
+            let t_c = b.k.c.beta.mul(h);
+            uy = uy.add(b.k.c.h.mul(t_c).mul(b.force_dt));
         }
         *ox = fx.add(wind.0);
         *oy = uy;
@@ -47,10 +51,11 @@ pub fn velocities<N: Real, G: Neighbours<N>>(
 
 /// Moves the centres, bounces them off obstacles (`collide` resolves a centre against them
 /// and says whether it got out) and removes those that left the domain; returns how many
-/// died.
+/// died. `dt` is the motion clock's.
 pub fn advance<N: Real>(
     v: &mut Vortices<N>,
-    p: &Params<N>,
+    dt: N,
+    domain: &Domain<N>,
     vx: &[N],
     vy: &[N],
     collide: &mut impl FnMut(&mut N, &mut N, (N, N)) -> bool,
@@ -60,13 +65,10 @@ pub fn advance<N: Real>(
     let mut dead = 0;
     for i in 0..v.len() {
         let prev = (v.x[i], v.y[i]);
-        v.x[i] = v.x[i].add(vx[i].mul(p.motion.dt));
-        v.y[i] = v.y[i].add(vy[i].mul(p.motion.dt));
-        let mut alive = collide(&mut v.x[i], &mut v.y[i], prev);
-        let (x, y) = (v.x[i], v.y[i]);
-        if x < N::ZERO || y < N::ZERO || x > p.width || y > p.height {
-            alive = false;
-        }
+        v.x[i] = v.x[i].add(vx[i].mul(dt));
+        v.y[i] = v.y[i].add(vy[i].mul(dt));
+        let bounced_free = collide(&mut v.x[i], &mut v.y[i], prev);
+        let alive = bounced_free && domain.contains(v.x[i], v.y[i]);
         dead += !alive as u32;
         keep.push(alive);
     }

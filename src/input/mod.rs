@@ -1,0 +1,231 @@
+//! The scene file's values as the rules' sections read them: exact decimals with their keys
+//! and places ([`Val`]), the checks made on them ([`Check`]), the one-line error
+//! ([`SceneError`]), and the file's tables ([`Tab`]).
+//!
+//! Each rule declares its section once, in its own module, as one struct generic over the
+//! value type, with [`section!`]: the same struct holds the checked decimals (`V = Val`) and,
+//! converted once by the generated [`Convert`] implementation, the values in the run's number
+//! type (`V = N`). Its loader is a short function that reads a [`Tab`]; the keys it reads are
+//! the keys the file may have (any other key is refused at the end of loading).
+
+pub mod error;
+mod table;
+
+pub use error::{Loc, SceneError};
+pub use table::{edit_distance, Doc, Tab};
+
+use crate::num::{Decimal, Real};
+
+/// A checked scene value: exact, with its key and place for messages.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Val {
+    pub d: Decimal,
+    pub key: String,
+    pub loc: Loc,
+}
+
+impl Val {
+    /// A value the scene did not give (a default): its place is the top of the file.
+    pub fn default_of(key: &str, d: Decimal) -> Val {
+        Val {
+            d,
+            key: key.to_string(),
+            loc: Loc { line: 1, col: 1 },
+        }
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.d.is_zero()
+    }
+}
+
+/// What a number must satisfy.
+#[derive(Clone, Copy, Debug)]
+pub enum Check {
+    Any,
+    Positive,
+    NonNegative,
+    /// Inclusive range.
+    Range(Decimal, Decimal),
+}
+
+impl Check {
+    /// `Range` from decimal text (a constant of the code).
+    pub fn range(lo: &str, hi: &str) -> Check {
+        Check::Range(dec(lo), dec(hi))
+    }
+
+    /// `None` if `d` passes, else what it must be.
+    pub fn fails(self, d: Decimal) -> Option<String> {
+        use std::cmp::Ordering::*;
+        match self {
+            Check::Any => None,
+            Check::Positive if d.cmp_exact(Decimal::ZERO) != Greater => {
+                Some("must be greater than zero".into())
+            }
+            Check::NonNegative if d.is_negative() => Some("must not be negative".into()),
+            Check::Range(lo, hi) if d.cmp_exact(lo) == Less || d.cmp_exact(hi) == Greater => {
+                Some(format!("must lie in [{lo}, {hi}]"))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A decimal constant of the code.
+pub fn dec(s: &str) -> Decimal {
+    Decimal::parse(s).expect("a decimal constant")
+}
+
+/// Converts one checked value to `N`, or says at its line that `N` cannot hold it.
+pub fn conv<N: Real>(file: &str, v: &Val) -> Result<N, SceneError> {
+    N::from_decimal(v.d).ok_or_else(|| SceneError {
+        file: file.to_string(),
+        line: v.loc.line,
+        col: v.loc.col,
+        key: v.key.clone(),
+        msg: format!(
+            "{} is outside the range of the number format {}",
+            v.d,
+            N::NAME
+        ),
+    })
+}
+
+/// A section (or a part of one) that converts from checked decimals to the run's number
+/// type: `Val` becomes `N`; everything else is kept as it is.
+pub trait Convert {
+    type In<N: Real>;
+    fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Self::In<N>, SceneError>;
+}
+
+/// The conversion's context: the file, for messages.
+pub struct Conv<'a> {
+    pub file: &'a str,
+}
+
+impl Convert for Val {
+    type In<N: Real> = N;
+    fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<N, SceneError> {
+        conv(cv.file, self)
+    }
+}
+
+impl<T: Convert> Convert for Option<T> {
+    type In<N: Real> = Option<T::In<N>>;
+    fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Self::In<N>, SceneError> {
+        self.as_ref().map(|v| v.convert(cv)).transpose()
+    }
+}
+
+impl<T: Convert> Convert for Vec<T> {
+    type In<N: Real> = Vec<T::In<N>>;
+    fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Self::In<N>, SceneError> {
+        self.iter().map(|v| v.convert(cv)).collect()
+    }
+}
+
+macro_rules! convert_tuple {
+    ($($t:ident $i:tt),*) => {
+        impl<$($t: Convert),*> Convert for ($($t,)*) {
+            type In<N: Real> = ($($t::In<N>,)*);
+            fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Self::In<N>, SceneError> {
+                Ok(($(self.$i.convert(cv)?,)*))
+            }
+        }
+    };
+}
+convert_tuple!(A 0, B 1);
+convert_tuple!(A 0, B 1, C 2);
+convert_tuple!(A 0, B 1, C 2, D 3);
+
+/// Values that are the same in every format (counts, flags, names).
+macro_rules! convert_as_is {
+    ($($t:ty),*) => {$(
+        impl Convert for $t {
+            type In<N: Real> = $t;
+            fn convert<N: Real>(&self, _: &Conv<'_>) -> Result<$t, SceneError> {
+                Ok(self.clone())
+            }
+        }
+    )*};
+}
+convert_as_is!(u64, u32, i64, i8, bool, String, Loc);
+
+/// Declares a section struct generic over its value type `V`, with its [`Convert`]
+/// implementation (field by field: `V` to `N`, the rest as it is).
+#[macro_export]
+macro_rules! section {
+    ($(#[$m:meta])* pub struct $name:ident<V> {
+        $( $(#[$fm:meta])* pub $f:ident : $t:ty ),* $(,)?
+    }) => {
+        $(#[$m])*
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct $name<V> { $( $(#[$fm])* pub $f: $t ),* }
+
+        impl $crate::input::Convert for $name<$crate::input::Val> {
+            type In<N: $crate::num::Real> = $name<N>;
+            fn convert<N: $crate::num::Real>(
+                &self,
+                cv: &$crate::input::Conv<'_>,
+            ) -> Result<$name<N>, $crate::input::SceneError> {
+                Ok($name { $( $f: $crate::input::Convert::convert::<N>(&self.$f, cv)? ),* })
+            }
+        }
+    };
+}
+
+section! {
+    /// An axis-aligned box.
+    pub struct Rect<V> {
+        pub x_min: V,
+        pub y_min: V,
+        pub x_max: V,
+        pub y_max: V,
+    }
+}
+
+impl<'a> Tab<'a> {
+    /// A box of four required keys, with x_max > x_min and y_max > y_min.
+    pub fn rect(&self) -> Result<Rect<Val>, SceneError> {
+        let r = Rect {
+            x_min: self.num("x_min", Check::Any)?,
+            y_min: self.num("y_min", Check::Any)?,
+            x_max: self.num("x_max", Check::Any)?,
+            y_max: self.num("y_max", Check::Any)?,
+        };
+        self.doc().check_rect(&r)?;
+        Ok(r)
+    }
+
+    /// Keyframes `[{time, a, b}, ...]` under `key`: times to whole steps of `dt`, strictly
+    /// increasing; the two values named `a` and `b` checked with `check`.
+    pub fn keyframes(
+        &self,
+        key: &str,
+        (a, b): (&str, &str),
+        dt: &Val,
+        check: Check,
+    ) -> Result<Vec<(u64, Val, Val)>, SceneError> {
+        let mut out: Vec<(u64, Val, Val)> = Vec::new();
+        for k in self.tables(key)? {
+            let step = k.time_step(dt, out.last().map(|l| l.0))?;
+            out.push((step, k.num(a, check)?, k.num(b, check)?));
+        }
+        Ok(out)
+    }
+
+    /// A keyframe's `time` as a whole step of `dt`, later than the step before (`prev`).
+    pub fn time_step(&self, dt: &Val, prev: Option<u64>) -> Result<u64, SceneError> {
+        let t = self.num("time", Check::NonNegative)?;
+        let step = self.doc().steps_of(&t, dt, 0)?;
+        if prev.is_some_and(|p| step <= p) {
+            return Err(self.doc().err_loc(
+                t.loc,
+                &t.key,
+                "keyframe times must increase (by at least one step)",
+            ));
+        }
+        Ok(step)
+    }
+}
