@@ -154,7 +154,10 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
             cli_error(
                 &c.scene,
                 "numeric",
-                &format!("unknown number format `{f}` (one of I16F16, I32F32, I24F8, I48F16, f64)"),
+                &format!(
+                    "unknown number format `{f}` (one of {})",
+                    Numeric::NAMES.join(", ")
+                ),
             )
         })?;
     }
@@ -171,160 +174,171 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.cmd {
+    match Cli::parse().cmd {
         Cmd::Run {
             common,
             out,
             explain,
             quiet,
             force,
-        } => {
-            let sc = match load(&common) {
-                Ok(s) => s,
-                Err(code) => return code,
-            };
-            if explain {
-                return match run::explain(&sc) {
-                    Ok(text) => {
-                        print!("{text}");
-                        ExitCode::SUCCESS
-                    }
-                    Err(e) => {
-                        eprintln!("{e}");
-                        ExitCode::from(2)
-                    }
-                };
-            }
-            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
-            let opts = RunOpts {
-                out: out.clone(),
-                progress: !quiet,
-                force,
-            };
-            match run::run(&sc, &opts) {
-                Ok(r) => {
-                    println!(
-                        "{}: {} steps in {}, final hash {}, {} saturations; outputs in {}",
-                        sc.name,
-                        sc.steps,
-                        r.summary["numeric"].as_str().unwrap_or("?"),
-                        kaen::hash::hex(r.final_hash),
-                        r.saturations,
-                        out.display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
-        }
+        } => run(&common, out, explain, quiet, force),
         Cmd::Render {
             common,
             step,
             out,
             force,
-        } => {
-            let sc = match load(&common) {
-                Ok(s) => s,
-                Err(code) => return code,
-            };
-            if step == 0 || step > scene::MAX_STEPS as u64 {
-                return cli_error(
-                    &common.scene,
-                    "step",
-                    &format!("{step} must lie in [1, {}]", scene::MAX_STEPS),
-                );
-            }
-            let out = out.unwrap_or_else(|| {
-                PathBuf::from("runs")
-                    .join(&sc.name)
-                    .join(format!("frame_{step:05}.png"))
-            });
-            match run::render_one(&sc, step, &out, force) {
-                Ok(h) => {
-                    println!(
-                        "{}: frame at step {step}, hash {}, written to {}",
-                        sc.name,
-                        kaen::hash::hex(h),
-                        out.display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
-        }
+        } => render(&common, step, out, force),
         Cmd::Accuracy {
             ladder,
             out,
             threads,
             force,
-        } => {
-            if let Some(t) = threads {
-                if t == 0 || t > 1024 {
-                    return cli_error(&ladder, "threads", "must lie in [1, 1024]");
-                }
-                let _ = rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build_global();
+        } => accuracy(&ladder, out, threads, force),
+        Cmd::Scaling { ladder, out, force } => scaling(&ladder, out, force),
+        Cmd::Hash { common } => hash(&common),
+    }
+}
+
+/// `kaen run`: the outputs of a scene, or with `--explain` its passes.
+fn run(common: &Common, out: Option<PathBuf>, explain: bool, quiet: bool, force: bool) -> ExitCode {
+    let sc = match load(common) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if explain {
+        return match run::explain(&sc) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
             }
-            match kaen::run::study::accuracy_study(&ladder, out, force) {
-                Ok(rows) => {
-                    println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
-                    println!("|---|---|---|---|---|---|---|");
-                    for r in rows {
-                        let ms = r[12].parse::<f64>().unwrap_or(0.0) * 1e3;
-                        println!(
-                            "| {} | {} | {} | {} | {} | {ms:.2} | {} |",
-                            r[0], r[7], r[8], r[9], r[10], r[13]
-                        );
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
+            Err(e) => {
+                eprintln!("{e}");
+                ExitCode::from(2)
             }
+        };
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
+    let opts = RunOpts {
+        out: out.clone(),
+        progress: !quiet,
+        force,
+    };
+    match run::run(&sc, &opts) {
+        Ok(r) => {
+            println!(
+                "{}: {} steps in {}, final hash {}, {} saturations; outputs in {}",
+                sc.name,
+                sc.steps,
+                r.summary["numeric"].as_str().unwrap_or("?"),
+                kaen::hash::hex(r.final_hash),
+                r.saturations,
+                out.display()
+            );
+            ExitCode::SUCCESS
         }
-        Cmd::Scaling { ladder, out, force } => {
-            match kaen::run::scaling::scaling_study(&ladder, out, force) {
-                Ok(points) => {
-                    println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
-                    println!("|---|---|---|---|---|");
-                    for p in points {
-                        let pass = |q| {
-                            p.passes
-                                .iter()
-                                .find(|(r, _)| *r == q)
-                                .map(|(_, s)| s * 1e3)
-                                .unwrap_or(0.0)
-                        };
-                        println!(
-                            "| {} | {} | {:.2} | {:.2} | {:.2} |",
-                            p.particles,
-                            p.vortices,
-                            p.total * 1e3,
-                            pass(kaen::step::Pass::Neighbours),
-                            pass(kaen::step::Pass::ParticleField)
-                        );
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `kaen render`: one frame.
+fn render(common: &Common, step: u64, out: Option<PathBuf>, force: bool) -> ExitCode {
+    let sc = match load(common) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if step == 0 || step > scene::MAX_STEPS as u64 {
+        let msg = format!("{step} must lie in [1, {}]", scene::MAX_STEPS);
+        return cli_error(&common.scene, "step", &msg);
+    }
+    let out = out.unwrap_or_else(|| {
+        PathBuf::from("runs")
+            .join(&sc.name)
+            .join(format!("frame_{step:05}.png"))
+    });
+    match run::render_one(&sc, step, &out, force) {
+        Ok(h) => {
+            println!(
+                "{}: frame at step {step}, hash {}, written to {}",
+                sc.name,
+                kaen::hash::hex(h),
+                out.display()
+            );
+            ExitCode::SUCCESS
         }
-        Cmd::Hash { common } => {
-            let sc = match load(&common) {
-                Ok(s) => s,
-                Err(code) => return code,
-            };
-            match run::hash_only(&sc) {
-                Ok(h) => {
-                    println!("{}", kaen::hash::hex(h));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("{e}");
-                    ExitCode::from(2)
-                }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `kaen accuracy`: the error-versus-time table.
+fn accuracy(ladder: &str, out: Option<PathBuf>, threads: Option<usize>, force: bool) -> ExitCode {
+    if let Some(t) = threads {
+        if t == 0 || t > 1024 {
+            return cli_error(ladder, "threads", "must lie in [1, 1024]");
+        }
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
+    match kaen::run::study::accuracy_study(ladder, out, force) {
+        Ok(rows) => {
+            println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
+            println!("|---|---|---|---|---|---|---|");
+            for r in rows {
+                let ms = r[12].parse::<f64>().unwrap_or(0.0) * 1e3;
+                println!(
+                    "| {} | {} | {} | {} | {} | {ms:.2} | {} |",
+                    r[0], r[7], r[8], r[9], r[10], r[13]
+                );
             }
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `kaen scaling`: time per step against particles and vortices.
+fn scaling(ladder: &str, out: Option<PathBuf>, force: bool) -> ExitCode {
+    match kaen::run::scaling::scaling_study(ladder, out, force) {
+        Ok(points) => {
+            println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
+            println!("|---|---|---|---|---|");
+            for p in points {
+                let pass = |q| {
+                    p.passes
+                        .iter()
+                        .find(|(r, _)| *r == q)
+                        .map(|(_, s)| s * 1e3)
+                        .unwrap_or(0.0)
+                };
+                println!(
+                    "| {} | {} | {:.2} | {:.2} | {:.2} |",
+                    p.particles,
+                    p.vortices,
+                    p.total * 1e3,
+                    pass(kaen::step::Pass::Neighbours),
+                    pass(kaen::step::Pass::ParticleField)
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `kaen hash`: the final state hash.
+fn hash(common: &Common) -> ExitCode {
+    let sc = match load(common) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    match run::hash_only(&sc) {
+        Ok(h) => {
+            println!("{}", kaen::hash::hex(h));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
         }
     }
 }

@@ -13,6 +13,7 @@ use crate::scene::params::Params;
 use crate::scene::Kind;
 use crate::state::World;
 use crate::step::Engine;
+use crate::vortex::life::RandomP;
 use std::path::Path;
 
 /// Time series collected during the run (output only).
@@ -78,36 +79,72 @@ fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
     a.iter().cloned().zip(b.iter().cloned()).collect()
 }
 
+/// What the figures of a run are drawn from.
+pub struct RunData<'a, N: Real> {
+    pub eng: &'a Engine<N>,
+    pub series: &'a Series,
+    pub edges: &'a [N],
+    pub temps: &'a [f64],
+    pub traces: &'a Traces,
+}
+
 /// Draws every figure; returns the fitted size exponent if there were random births.
-pub fn draw_all<N: Real>(
-    dir: &Path,
-    eng: &Engine<N>,
-    s: &Series,
-    edges: &[N],
-    temps: &[f64],
-    traces: &Traces,
-) -> Result<Option<f64>, String> {
-    let line = |name, points| Line {
+pub fn draw_all<N: Real>(dir: &Path, d: &RunData<N>) -> Result<Option<f64>, String> {
+    let p = &d.eng.params;
+    draw_over_time(dir, d.series)?;
+    if !p.fuels.is_empty() {
+        draw_fuel(dir, p, d.series)?;
+    }
+    let fitted = match (&p.random, d.series.birth_radii.is_empty()) {
+        (Some(r), false) => draw_radius_births(dir, r, &d.series.birth_radii, d.edges)?,
+        _ => None,
+    };
+    if !d.temps.is_empty() {
+        draw_temperature_hist(dir, d.temps, p.output.temp_bins as usize)?;
+    }
+    draw_vortex_traces(dir, p.dt.to_f64(), d.traces)?;
+    draw_final_snapshot(dir, d.eng)?;
+    draw_particle_traces(dir, p.dt.to_f64(), p.p.c.alpha.to_f64(), d.traces)?;
+    Ok(fitted)
+}
+
+fn line(name: &'static str, points: Vec<(f64, f64)>) -> Line<'static> {
+    Line {
         name,
         points,
         closed_form: false,
-    };
-    let over_time = |file: &str, title: &str, y_label: &str, ys: [(&'static str, &[f64]); 3]| {
-        draw(
-            &dir.join(file),
-            &Chart {
-                title,
-                x_label: "time",
-                y_label,
-                log_x: false,
-                log_y: false,
-                bars: None,
-                series: ys.iter().map(|(n, y)| line(n, zip(&s.time, y))).collect(),
-                note: None,
-            },
-        )
-    };
+    }
+}
+
+/// A plot over time of three series.
+fn over_time(
+    dir: &Path,
+    s: &Series,
+    file: &str,
+    title: &str,
+    y_label: &str,
+    ys: [(&'static str, &[f64]); 3],
+) -> Result<(), String> {
+    draw(
+        &dir.join(file),
+        &Chart {
+            title,
+            x_label: "time",
+            y_label,
+            log_x: false,
+            log_y: false,
+            bars: None,
+            series: ys.iter().map(|(n, y)| line(n, zip(&s.time, y))).collect(),
+            note: None,
+        },
+    )
+}
+
+/// counts.png and temperature.png.
+fn draw_over_time(dir: &Path, s: &Series) -> Result<(), String> {
     over_time(
+        dir,
+        s,
         "counts.png",
         "Vortices and particles",
         "count",
@@ -118,128 +155,140 @@ pub fn draw_all<N: Real>(
         ],
     )?;
     over_time(
+        dir,
+        s,
         "temperature.png",
         "Particle temperature (eq. 8)",
         "T",
         [("max", &s.tmax), ("mean", &s.tmean), ("min", &s.tmin)],
+    )
+}
+
+/// fuel_states.png, fuel_front.png and the cell temperature maps.
+fn draw_fuel<N: Real>(dir: &Path, p: &Params<N>, s: &Series) -> Result<(), String> {
+    over_time(
+        dir,
+        s,
+        "fuel_states.png",
+        "Fuel cells by state",
+        "cells",
+        [
+            ("unburnt", &s.fuel_unburnt),
+            ("burning", &s.fuel_burning),
+            ("extinguished", &s.fuel_extinguished),
+        ],
     )?;
-
-    let p = &eng.params;
-    if !p.fuels.is_empty() {
-        over_time(
-            "fuel_states.png",
-            "Fuel cells by state",
-            "cells",
-            [
-                ("unburnt", &s.fuel_unburnt),
-                ("burning", &s.fuel_burning),
-                ("extinguished", &s.fuel_extinguished),
-            ],
-        )?;
-        draw(
-            &dir.join("fuel_front.png"),
-            &Chart {
-                title: "Burning front: largest x of a cell that has caught fire",
-                x_label: "time",
-                y_label: "x",
-                log_x: false,
-                log_y: false,
-                bars: None,
-                series: vec![line("front", zip(&s.time, &s.fuel_front))],
-                note: None,
-            },
-        )?;
-        for (step, map) in &s.fuel_maps {
-            draw_fuel_map(
-                &dir.join(format!("fuel_temp_{step:05}.png")),
-                &format!("Fuel cell temperature, step {step}"),
-                p.domain.width.to_f64(),
-                p.domain.height.to_f64(),
-                map,
-            )?;
-        }
-    }
-    let mut fitted = None;
-    if let (Some(r), false) = (&p.random, s.birth_radii.is_empty()) {
-        let (a, b) = (r.c.radius_min.to_f64(), r.c.radius_max.to_f64());
-        let e: Vec<f64> = edges.iter().map(|e| e.to_f64()).collect();
-        let n = s.birth_radii.len() as f64;
-        let counts = radius_law::bin_counts(&s.birth_radii, &e);
-        let bars: Vec<(f64, f64, f64)> = counts
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| (e[k], e[k + 1], c as f64 / (n * (e[k + 1] - e[k]))))
-            .collect();
-        let pe = r.c.size_exponent.to_f64();
-        let law: Vec<(f64, f64)> = (0..=200)
-            .map(|i| {
-                let x = a * (b / a).powf(i as f64 / 200.0);
-                (x, radius_law::density(pe, a, b, x))
-            })
-            .collect();
-        let fit = radius_law::fit_exponent(&s.birth_radii, a, b);
-        fitted = fit;
-        let (chi, dof) = radius_law::chi_square(&s.birth_radii, pe, &e);
-        draw(
-            &dir.join("radius_births.png"),
-            &Chart {
-                title: "Birth radii against eq. (2), n(R) = N R^p",
-                x_label: "radius R",
-                y_label: "density of births",
-                log_x: true,
-                log_y: true,
-                bars: Some(Bars {
-                    name: format!("{} births", s.birth_radii.len()),
-                    bars,
-                }),
-                series: vec![Line {
-                    name: "eq. (2)",
-                    points: law,
-                    closed_form: true,
-                }],
-                note: Some(format!(
-                    "scene exponent p = {pe}; fitted p = {:.3}; chi-square {chi:.1} on {dof} dof",
-                    fit.unwrap_or(f64::NAN)
-                )),
-            },
+    draw(
+        &dir.join("fuel_front.png"),
+        &Chart {
+            title: "Burning front: largest x of a cell that has caught fire",
+            x_label: "time",
+            y_label: "x",
+            log_x: false,
+            log_y: false,
+            bars: None,
+            series: vec![line("front", zip(&s.time, &s.fuel_front))],
+            note: None,
+        },
+    )?;
+    for (step, map) in &s.fuel_maps {
+        draw_fuel_map(
+            &dir.join(format!("fuel_temp_{step:05}.png")),
+            &format!("Fuel cell temperature, step {step}"),
+            p.domain.width.to_f64(),
+            p.domain.height.to_f64(),
+            map,
         )?;
     }
+    Ok(())
+}
 
-    if !temps.is_empty() {
-        let lo = temps.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = temps.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let nb = p.output.temp_bins as usize;
-        let width = if hi > lo { (hi - lo) / nb as f64 } else { 1.0 };
-        let mut counts = vec![0usize; nb];
-        for &t in temps {
-            let k = (((t - lo) / width) as usize).min(nb - 1);
-            counts[k] += 1;
-        }
-        draw(
-            &dir.join("temperature_hist.png"),
-            &Chart {
-                title: "Particle temperatures at the last step",
-                x_label: "T",
-                y_label: "particles",
-                log_x: false,
-                log_y: false,
-                bars: Some(Bars {
-                    name: format!("{} particles", temps.len()),
-                    bars: counts
-                        .iter()
-                        .enumerate()
-                        .map(|(k, &c)| {
-                            (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64)
-                        })
-                        .collect(),
-                }),
-                series: vec![],
-                note: None,
-            },
-        )?;
+/// radius_births.png: births per radius against eq. (2); returns the fitted exponent.
+fn draw_radius_births<N: Real>(
+    dir: &Path,
+    r: &RandomP<N>,
+    radii: &[f64],
+    edges: &[N],
+) -> Result<Option<f64>, String> {
+    let (a, b) = (r.c.radius_min.to_f64(), r.c.radius_max.to_f64());
+    let e: Vec<f64> = edges.iter().map(|e| e.to_f64()).collect();
+    let n = radii.len() as f64;
+    let counts = radius_law::bin_counts(radii, &e);
+    let bars: Vec<(f64, f64, f64)> = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (e[k], e[k + 1], c as f64 / (n * (e[k + 1] - e[k]))))
+        .collect();
+    let pe = r.c.size_exponent.to_f64();
+    let law: Vec<(f64, f64)> = (0..=200)
+        .map(|i| {
+            let x = a * (b / a).powf(i as f64 / 200.0);
+            (x, radius_law::density(pe, a, b, x))
+        })
+        .collect();
+    let fit = radius_law::fit_exponent(radii, a, b);
+    let (chi, dof) = radius_law::chi_square(radii, pe, &e);
+    draw(
+        &dir.join("radius_births.png"),
+        &Chart {
+            title: "Birth radii against eq. (2), n(R) = N R^p",
+            x_label: "radius R",
+            y_label: "density of births",
+            log_x: true,
+            log_y: true,
+            bars: Some(Bars {
+                name: format!("{} births", radii.len()),
+                bars,
+            }),
+            series: vec![Line {
+                name: "eq. (2)",
+                points: law,
+                closed_form: true,
+            }],
+            note: Some(format!(
+                "scene exponent p = {pe}; fitted p = {:.3}; chi-square {chi:.1} on {dof} dof",
+                fit.unwrap_or(f64::NAN)
+            )),
+        },
+    )?;
+    Ok(fit)
+}
+
+/// temperature_hist.png: the particles' temperatures at the last step.
+fn draw_temperature_hist(dir: &Path, temps: &[f64], nb: usize) -> Result<(), String> {
+    let lo = temps.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = temps.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let width = if hi > lo { (hi - lo) / nb as f64 } else { 1.0 };
+    let mut counts = vec![0usize; nb];
+    for &t in temps {
+        let k = (((t - lo) / width) as usize).min(nb - 1);
+        counts[k] += 1;
     }
+    let bars = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64))
+        .collect();
+    draw(
+        &dir.join("temperature_hist.png"),
+        &Chart {
+            title: "Particle temperatures at the last step",
+            x_label: "T",
+            y_label: "particles",
+            log_x: false,
+            log_y: false,
+            bars: Some(Bars {
+                name: format!("{} particles", temps.len()),
+                bars,
+            }),
+            series: vec![],
+            note: None,
+        },
+    )
+}
 
-    let dt = p.dt.to_f64();
+/// vortex_<id>_speed.png and _radius.png against eqs. (3)-(4).
+fn draw_vortex_traces(dir: &Path, dt: f64, traces: &Traces) -> Result<(), String> {
     for (id, v) in &traces.vortices {
         let t: Vec<f64> = v.points.iter().map(|q| q.0 as f64 * dt).collect();
         // Closed forms of eqs. (3)-(4) from the vortex's birth constants.
@@ -307,6 +356,12 @@ pub fn draw_all<N: Real>(
             )?;
         }
     }
+    Ok(())
+}
+
+/// snapshot.png: particles, vortices as circles of their radius, obstacles, fuel cells.
+fn draw_final_snapshot<N: Real>(dir: &Path, eng: &Engine<N>) -> Result<(), String> {
+    let p = &eng.params;
     let w = &eng.world;
     let snap = Snapshot {
         width: p.domain.width.to_f64(),
@@ -361,7 +416,11 @@ pub fn draw_all<N: Real>(
         &snap,
     )?;
 
-    let alpha = p.p.c.alpha.to_f64();
+    Ok(())
+}
+
+/// particle_<id>.png: a traced particle's temperature against T0 α^n.
+fn draw_particle_traces(dir: &Path, dt: f64, alpha: f64, traces: &Traces) -> Result<(), String> {
     for (id, tr) in &traces.particles {
         let sim: Vec<(f64, f64)> = tr.points.iter().map(|q| (q.0 as f64 * dt, q.1)).collect();
         // The first sighting is after the particle's first step: T0 = T / alpha^age there.
@@ -397,5 +456,5 @@ pub fn draw_all<N: Real>(
             },
         )?;
     }
-    Ok(fitted)
+    Ok(())
 }

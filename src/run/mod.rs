@@ -5,6 +5,7 @@
 pub mod plots;
 mod progress;
 pub mod radius_law;
+mod record;
 pub mod stats;
 mod traces;
 
@@ -14,10 +15,8 @@ use crate::scene::params::Params;
 use crate::scene::{Scene, SceneError};
 use crate::step::{Engine, Pass};
 use progress::Progress;
-use stats::{fuel_rows, radius_counts, StatsRow, FUEL_HEADER, RADIUS_HEADER, STATS_HEADER};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use traces::Traces;
 
 #[derive(Clone, Debug)]
 pub struct RunOpts {
@@ -138,38 +137,13 @@ fn write_run<N: Real>(
 ) -> Result<RunResult, RunError> {
     let plots_dir = dir.join("plots");
     std::fs::create_dir_all(&plots_dir).map_err(io(&plots_dir))?;
-    let stats_path = dir.join("stats.csv");
-    let radius_path = dir.join("radius.csv");
-    let mut stats = csv::Writer::from_path(&stats_path).map_err(io(&stats_path))?;
-    let mut radius = csv::Writer::from_path(&radius_path).map_err(io(&radius_path))?;
-    stats.write_record(STATS_HEADER).map_err(io(&stats_path))?;
-    radius
-        .write_record(RADIUS_HEADER)
-        .map_err(io(&radius_path))?;
-
     let steps = params.steps;
-    let fuel_path = dir.join("fuel.csv");
-    let mut fuel_csv = if params.fuels.is_empty() {
-        None
-    } else {
-        let mut w = csv::Writer::from_path(&fuel_path).map_err(io(&fuel_path))?;
-        w.write_record(FUEL_HEADER).map_err(io(&fuel_path))?;
-        Some(w)
-    };
-    let fuel_every = params.output.fuel_every as u64;
-    // Steps at which the fuel temperature map is drawn.
-    let map_steps: Vec<u64> = (1..=4).map(|k| (steps * k / 4).max(1)).collect();
-    let edges = params.radius_edges.clone();
-    let edge_text: Vec<String> = edges.iter().map(|e| stats::fmt(e.to_f64())).collect();
-    let mut traces = Traces::open(dir, &params.output)?;
+    let mut rec = record::Recorder::open(dir, &params)?;
     let mut eng = Engine::new(params);
     let mut frames = match &scene.render {
         Some(o) => Some(frames::FrameWriter::open(dir, o.clone(), &eng)?),
         None => None,
     };
-    let mut alive = vec![0u64; edges.len() - 1];
-    let mut born = vec![0u64; edges.len() - 1];
-    let mut series = figures::Series::default();
     let bar = Progress::new(&scene.name, steps, progress);
     let started = Instant::now();
     for _ in 0..steps {
@@ -180,81 +154,72 @@ fn write_run<N: Real>(
         if let Some(f) = &mut frames {
             f.after_step(&eng)?;
         }
+        rec.after_step(&eng, rep)?;
         let w = &eng.world;
-        let row = StatsRow::of(w, &eng.params, rep);
-        if let Some(fc) = &mut fuel_csv {
-            if w.step.is_multiple_of(fuel_every) || w.step == steps {
-                for r in fuel_rows(w, &eng.params) {
-                    fc.write_record(&r).map_err(io(&fuel_path))?;
-                }
-            }
-            if map_steps.contains(&w.step) {
-                series
-                    .fuel_maps
-                    .push((w.step, figures::fuel_map(w, &eng.params)));
-            }
-        }
-        stats.write_record(row.record()).map_err(io(&stats_path))?;
-        radius_counts(w, &edges, &mut alive, &mut born);
-        for b in 0..alive.len() {
-            radius
-                .write_record([
-                    w.step.to_string(),
-                    edge_text[b].clone(),
-                    edge_text[b + 1].clone(),
-                    alive[b].to_string(),
-                    born[b].to_string(),
-                ])
-                .map_err(io(&radius_path))?;
-        }
-        for i in 0..w.vortices.len() {
-            if w.vortices.age[i] == 0 {
-                series.birth_radii.push(w.vortices.radius[i].to_f64());
-            }
-        }
-        traces.record(w)?;
-        series.push(&row);
         bar.tick(w.step, w.particles.len(), w.vortices.len());
     }
     bar.finish();
     let wall = started.elapsed().as_secs_f64();
-    stats.flush().map_err(io(&stats_path))?;
-    radius.flush().map_err(io(&radius_path))?;
-    if let Some(fc) = &mut fuel_csv {
-        fc.flush().map_err(io(&fuel_path))?;
+    rec.flush()?;
+    if let Some(f) = &frames {
+        ridge_profile(&plots_dir, scene, f)?;
     }
-    traces.flush()?;
+    let fitted = draw_figures(&plots_dir, &eng, &rec)?;
+    let summary = summary(scene, &eng, &rec, frames.as_ref(), fitted, wall);
+    let sum_path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary).map_err(io(&sum_path))?;
+    std::fs::write(&sum_path, text + "\n").map_err(io(&sum_path))?;
+    Ok(RunResult {
+        final_hash: eng.world.hash(),
+        saturations: eng.saturations,
+        summary,
+    })
+}
 
-    if let Some((z, seg)) = frames.as_ref().and_then(|f| f.last_profile.clone()) {
-        let w = scene.render.as_ref().map(|o| o.w).unwrap_or(512);
-        let (sim, tent) = frames::profile(&z, &seg, w);
-        plots::draw(
-            &plots_dir.join("ridge_profile.png"),
-            &plots::Chart {
-                title: "Cross-section of a streamline's ridge (figure 7)",
-                x_label: "distance from the streamline (pixels)",
-                y_label: "ridge height",
-                log_x: false,
-                log_y: false,
-                bars: None,
-                series: vec![
-                    plots::Series {
-                        name: "Z-buffer (pixel centres)",
-                        points: sim,
-                        closed_form: false,
-                    },
-                    plots::Series {
-                        name: "tent ic (1 - d/w)",
-                        points: tent,
-                        closed_form: true,
-                    },
-                ],
-                note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
-            },
-        )
-        .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
-    }
-    let final_hash = eng.world.hash();
+/// plots/ridge_profile.png: the cross-section of the last frame's longest streamline.
+fn ridge_profile<N: Real>(
+    dir: &Path,
+    scene: &Scene,
+    f: &frames::FrameWriter<N>,
+) -> Result<(), RunError> {
+    let Some((z, seg)) = f.last_profile.clone() else {
+        return Ok(());
+    };
+    let w = scene.render.as_ref().map(|o| o.w).unwrap_or(512);
+    let (sim, tent) = frames::profile(&z, &seg, w);
+    plots::draw(
+        &dir.join("ridge_profile.png"),
+        &plots::Chart {
+            title: "Cross-section of a streamline's ridge (figure 7)",
+            x_label: "distance from the streamline (pixels)",
+            y_label: "ridge height",
+            log_x: false,
+            log_y: false,
+            bars: None,
+            series: vec![
+                plots::Series {
+                    name: "Z-buffer (pixel centres)",
+                    points: sim,
+                    closed_form: false,
+                },
+                plots::Series {
+                    name: "tent ic (1 - d/w)",
+                    points: tent,
+                    closed_form: true,
+                },
+            ],
+            note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
+        },
+    )
+    .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
+}
+
+/// The run's figures; the fitted size exponent of eq. (2), if there were births.
+fn draw_figures<N: Real>(
+    dir: &Path,
+    eng: &Engine<N>,
+    rec: &record::Recorder<N>,
+) -> Result<Option<f64>, RunError> {
     let temps: Vec<f64> = eng
         .world
         .particles
@@ -262,9 +227,25 @@ fn write_run<N: Real>(
         .iter()
         .map(|t| t.to_f64())
         .collect();
-    let fitted = figures::draw_all(&plots_dir, &eng, &series, &edges, &temps, &traces)
-        .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
+    let data = figures::RunData {
+        eng,
+        series: &rec.series,
+        edges: &rec.edges,
+        temps: &temps,
+        traces: &rec.traces,
+    };
+    figures::draw_all(dir, &data).map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
+}
 
+/// summary.json.
+fn summary<N: Real>(
+    scene: &Scene,
+    eng: &Engine<N>,
+    rec: &record::Recorder<N>,
+    frames: Option<&frames::FrameWriter<N>>,
+    fitted: Option<f64>,
+    wall: f64,
+) -> serde_json::Value {
     let mut pass_seconds = serde_json::Map::new();
     for (p, _) in &eng.plan.passes {
         pass_seconds.insert(
@@ -272,19 +253,21 @@ fn write_run<N: Real>(
             serde_json::json!(eng.pass_time[p.index()].as_secs_f64()),
         );
     }
-    let summary = serde_json::json!({
+    let series = &rec.series;
+    serde_json::json!({
         "scene": scene.name,
         "file": scene.file,
         "seed": scene.seed,
         "numeric": N::NAME,
-        "steps": steps,
+        "steps": eng.params.steps,
         "dt": scene.dt.d.to_string(),
         "substeps": scene.substeps,
         "approximations": scene.approx,
-        "final_hash": hex(final_hash),
+        "final_hash": hex(eng.world.hash()),
         "kaen_version": env!("CARGO_PKG_VERSION"),
         "saturations": eng.saturations,
         "threads": rayon::current_num_threads(),
+        "kernels": eng.kernels.name(),
         "particles_final": eng.world.particles.len(),
         "vortices_final": eng.world.vortices.len(),
         "particle_births": series.particle_births,
@@ -293,16 +276,8 @@ fn write_run<N: Real>(
         "passes": eng.plan.passes.iter().map(|(p, _)| p.name()).collect::<Vec<_>>(),
         "not_run": Pass::ALL.iter().filter(|p| !eng.plan.has(**p)).map(|p| p.name()).collect::<Vec<_>>(),
         "pass_seconds": pass_seconds,
-        "frames": frames.as_ref().map(|f| f.hashes.iter().map(|(s, h)| serde_json::json!({"step": s, "hash": hex(*h)})).collect::<Vec<_>>()).unwrap_or_default(),
+        "frames": frames.map(|f| f.hashes.iter().map(|(s, h)| serde_json::json!({"step": s, "hash": hex(*h)})).collect::<Vec<_>>()).unwrap_or_default(),
         "wall_seconds": wall,
-    });
-    let sum_path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary).map_err(io(&sum_path))?;
-    std::fs::write(&sum_path, text + "\n").map_err(io(&sum_path))?;
-    Ok(RunResult {
-        final_hash,
-        saturations: eng.saturations,
-        summary,
     })
 }
 

@@ -99,73 +99,7 @@ pub fn accuracy_study(
     force: bool,
 ) -> Result<Vec<Vec<String>>, RunError> {
     let (l, src): (Ladder, String) = read_ladder(path)?;
-    let at = |k: &str| src.find(&format!("{k} =")).unwrap_or(0);
-    if l.steps == 0 || l.steps > 100_000 {
-        return Err(bad(
-            path,
-            &src,
-            at("steps"),
-            "steps",
-            format!("{} must lie in [1, 100000]", l.steps),
-        ));
-    }
-    let mut numerics = Vec::new();
-    for n in &l.numerics {
-        numerics.push(Numeric::parse(n).ok_or_else(|| {
-            bad(
-                path,
-                &src,
-                at("numerics"),
-                "numerics",
-                format!("unknown number format `{n}`"),
-            )
-        })?);
-    }
-    if let Some(c) = l.tail_cutoffs.iter().find(|c| !(1..=1000).contains(*c)) {
-        return Err(bad(
-            path,
-            &src,
-            at("tail_cutoffs"),
-            "tail_cutoffs",
-            format!("{c} must lie in [1, 1000] (multiples of R)"),
-        ));
-    }
-    if let Some(k) = l
-        .substeps
-        .iter()
-        .find(|k| !(1..=scene::MAX_SUBSTEPS as u32).contains(*k))
-    {
-        return Err(bad(
-            path,
-            &src,
-            at("substeps"),
-            "substeps",
-            format!("{k} must lie in [1, {}]", scene::MAX_SUBSTEPS),
-        ));
-    }
-    let max_bits = crate::particle::kernel_table::MAX_BITS;
-    if let Some(b) = l
-        .kernel_table_bits
-        .iter()
-        .find(|b| !(1..=max_bits).contains(*b))
-    {
-        return Err(bad(
-            path,
-            &src,
-            at("kernel_table_bits"),
-            "kernel_table_bits",
-            format!("{b} must lie in [1, {max_bits}]"),
-        ));
-    }
-    if let Some(n) = l.field_grids.iter().find(|n| !(1..=1000).contains(*n)) {
-        return Err(bad(
-            path,
-            &src,
-            at("field_grids"),
-            "field_grids",
-            format!("{n} must lie in [1, 1000] (nodes per unit length)"),
-        ));
-    }
+    let rungs = check_ladder(&l, path, &src)?;
     let scene_path = Path::new(path)
         .parent()
         .unwrap_or(Path::new("."))
@@ -177,21 +111,15 @@ pub fn accuracy_study(
         inputs: vec![PathBuf::from(path), scene_path.clone()],
     };
     outdir::check(&out, &guard)?;
-    let rungs = Rungs {
-        numerics,
-        substeps: l.substeps.clone(),
-        tail_cutoffs: l.tail_cutoffs.clone(),
-        table_bits: l.kernel_table_bits.clone(),
-        field_grids: l.field_grids.clone(),
-    };
     let settings = ladder(&rungs, sc.numeric);
     let refs = reference(&rungs);
     // Check every setting converts (and its dt / substeps holds) before anything runs.
     for s in settings.iter().chain([&refs]) {
         crate::with_numeric!(s.numeric, N => {
             let mut p = crate::scene::params::Params::<N>::from_scene(&sc).map_err(RunError::Scene)?;
-            p.set_substeps(s.substeps)
-                .map_err(|m| bad(path, &src, at("substeps"), "substeps", format!("{}: {m}", s.label())))?;
+            p.set_substeps(s.substeps).map_err(|m| {
+                bad_key(path, &src, "substeps", format!("{}: {m}", s.label()))
+            })?;
         });
     }
     let r = run_setting(&sc, &refs, l.steps).map_err(RunError::Scene)?;
@@ -201,47 +129,112 @@ pub fn accuracy_study(
         let o = run_setting(&sc, s, l.steps).map_err(RunError::Scene)?;
         let e = compare(&o, &r);
         points.push((s.label(), o.seconds_per_step * 1e3, e.position_rms));
-        rows.push(vec![
-            s.label(),
-            s.numeric.name().to_string(),
-            s.substeps.to_string(),
-            (sc.dt.d.to_f64() / s.substeps as f64).to_string(),
-            s.tail_cutoff
-                .map(|c| c.to_string())
-                .unwrap_or_else(|| "none".into()),
-            s.table_bits
-                .map(|b| b.to_string())
-                .unwrap_or_else(|| "exact".into()),
-            s.field_grid
-                .map(|n| format!("1/{n}"))
-                .unwrap_or_else(|| "exact".into()),
-            format!("{:.6e}", e.position_rms),
-            format!("{:.6e}", e.temperature_rms),
-            format!("{:.6e}", e.vortex_rms),
-            format!("{:.6e}", e.stats_diff),
-            e.matched.to_string(),
-            format!("{:.6e}", o.seconds_per_step),
-            format!("{:.3}", r.seconds_per_step / o.seconds_per_step.max(1e-12)),
-            o.saturations.to_string(),
-        ]);
+        rows.push(row(s, &sc, &o, &r, &e));
     }
+    let title = format!(
+        "{}: position error against time per step ({} steps; reference f64 dt/{})",
+        sc.name, l.steps, refs.substeps
+    );
     outdir::write_into(&out, guard, |dir| {
-        let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", dir.display()));
-        let mut w = csv::Writer::from_path(dir.join("accuracy.csv")).map_err(|e| io(&e))?;
-        w.write_record(HEADER).map_err(|e| io(&e))?;
-        for row in &rows {
-            w.write_record(row).map_err(|e| io(&e))?;
-        }
-        w.flush().map_err(|e| io(&e))?;
-        draw_pareto(
-            &dir.join("accuracy.png"),
-            &format!(
-                "{}: position error against time per step ({} steps; reference f64 dt/{})",
-                sc.name, l.steps, refs.substeps
-            ),
-            &points,
-        )
-        .map_err(RunError::Io)
+        write_outputs(dir, &rows, &title, &points)
     })?;
     Ok(rows)
+}
+
+/// The ladder's rungs, each value checked against its range.
+fn check_ladder(l: &Ladder, path: &str, src: &str) -> Result<Rungs, RunError> {
+    let fail = |key: &str, msg: String| Err(bad_key(path, src, key, msg));
+    if l.steps == 0 || l.steps > 100_000 {
+        return fail("steps", format!("{} must lie in [1, 100000]", l.steps));
+    }
+    let mut numerics = Vec::new();
+    for n in &l.numerics {
+        match Numeric::parse(n) {
+            Some(n) => numerics.push(n),
+            None => return fail("numerics", format!("unknown number format `{n}`")),
+        }
+    }
+    let outside = |v: &[i64], lo: i64, hi: i64| v.iter().find(|c| !(lo..=hi).contains(*c)).copied();
+    if let Some(c) = outside(&l.tail_cutoffs, 1, 1000) {
+        return fail(
+            "tail_cutoffs",
+            format!("{c} must lie in [1, 1000] (multiples of R)"),
+        );
+    }
+    let max_sub = scene::MAX_SUBSTEPS;
+    let substeps: Vec<i64> = l.substeps.iter().map(|&k| k as i64).collect();
+    if let Some(k) = outside(&substeps, 1, max_sub) {
+        return fail("substeps", format!("{k} must lie in [1, {max_sub}]"));
+    }
+    let max_bits = crate::particle::kernel_table::MAX_BITS as i64;
+    let bits: Vec<i64> = l.kernel_table_bits.iter().map(|&b| b as i64).collect();
+    if let Some(b) = outside(&bits, 1, max_bits) {
+        return fail(
+            "kernel_table_bits",
+            format!("{b} must lie in [1, {max_bits}]"),
+        );
+    }
+    if let Some(n) = outside(&l.field_grids, 1, 1000) {
+        return fail(
+            "field_grids",
+            format!("{n} must lie in [1, 1000] (nodes per unit length)"),
+        );
+    }
+    Ok(Rungs {
+        numerics,
+        substeps: l.substeps.clone(),
+        tail_cutoffs: l.tail_cutoffs.clone(),
+        table_bits: l.kernel_table_bits.clone(),
+        field_grids: l.field_grids.clone(),
+    })
+}
+
+/// One row of accuracy.csv (see [`HEADER`]).
+fn row(
+    s: &crate::accuracy::Setting,
+    sc: &scene::Scene,
+    o: &crate::accuracy::Outcome,
+    r: &crate::accuracy::Outcome,
+    e: &crate::accuracy::Errors,
+) -> Vec<String> {
+    vec![
+        s.label(),
+        s.numeric.name().to_string(),
+        s.substeps.to_string(),
+        (sc.dt.d.to_f64() / s.substeps as f64).to_string(),
+        s.tail_cutoff
+            .map(|c| c.to_string())
+            .unwrap_or_else(|| "none".into()),
+        s.table_bits
+            .map(|b| b.to_string())
+            .unwrap_or_else(|| "exact".into()),
+        s.field_grid
+            .map(|n| format!("1/{n}"))
+            .unwrap_or_else(|| "exact".into()),
+        format!("{:.6e}", e.position_rms),
+        format!("{:.6e}", e.temperature_rms),
+        format!("{:.6e}", e.vortex_rms),
+        format!("{:.6e}", e.stats_diff),
+        e.matched.to_string(),
+        format!("{:.6e}", o.seconds_per_step),
+        format!("{:.3}", r.seconds_per_step / o.seconds_per_step.max(1e-12)),
+        o.saturations.to_string(),
+    ]
+}
+
+/// accuracy.csv and accuracy.png.
+fn write_outputs(
+    dir: &Path,
+    rows: &[Vec<String>],
+    title: &str,
+    points: &[(String, f64, f64)],
+) -> Result<(), RunError> {
+    let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", dir.display()));
+    let mut w = csv::Writer::from_path(dir.join("accuracy.csv")).map_err(|e| io(&e))?;
+    w.write_record(HEADER).map_err(|e| io(&e))?;
+    for row in rows {
+        w.write_record(row).map_err(|e| io(&e))?;
+    }
+    w.flush().map_err(|e| io(&e))?;
+    draw_pareto(&dir.join("accuracy.png"), title, points).map_err(RunError::Io)
 }
