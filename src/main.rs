@@ -28,8 +28,10 @@ struct Common {
     /// Random seed (overrides the scene's `seed`).
     #[arg(long)]
     seed: Option<u64>,
-    /// Number format: I16F16, I32F32, I24F8, I48F16 or f64 (overrides the scene's `numeric`).
-    #[arg(long)]
+    #[arg(long, help = format!(
+        "Number format: one of {} (overrides the scene's `numeric`)",
+        Numeric::NAMES.join(", ")
+    ))]
     numeric: Option<String>,
     /// Worker threads (default: all cores). Results are identical at any count.
     #[arg(long)]

@@ -1,5 +1,5 @@
 //! Obstacles (boxes and circles, static or moving along paths) and the elastic collisions of
-//! particles and vortex centres with them (SPEC 2.6, 3.4 and 7).
+//! particles and vortex centres with them (docs/method.md §2.7, §3.7 and §7).
 //!
 //! Collisions are resolved in the obstacle's frame, where the obstacle stands still and the
 //! point moves from `prev - c_old` to `p - c_new`:

@@ -1,4 +1,4 @@
-//! Fuel regions, the spread of fire, smoke from flames and moving bodies (SPEC 4, 6, 7).
+//! Fuel regions, the spread of fire, smoke from flames and moving bodies (docs/method.md §4, §6, §7).
 
 mod common;
 use common::*;

@@ -1,4 +1,4 @@
-//! The vortex field (SPEC 2): the sum of Rankine vortices (eq. (1)) plus the laminar wind.
+//! The vortex field (docs/method.md §2): the sum of Rankine vortices (eq. (1)) plus the laminar wind.
 
 mod rankine;
 mod rankine_avx512;

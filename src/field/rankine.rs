@@ -129,7 +129,7 @@ impl<N: Real> FieldView<N> {
         self.scalar_velocity_at(px, py, skip)
     }
 
-    /// `velocity_at` of each point (xs[i], ys[i]) into (vx[i], vy[i]): eight points at a
+    /// `velocity_at` of each point `(xs[i], ys[i])` into `(vx[i], vy[i])`: eight points at a
     /// time by the vector kernel where it applies, else one by one.
     pub fn velocities(&self, xs: &[N], ys: &[N], vx: &mut [N], vy: &mut [N]) {
         let n = xs.len();

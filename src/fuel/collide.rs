@@ -1,4 +1,4 @@
-//! Particles and vortex centres against a region's solid cells (SPEC 4: solid before and
+//! Particles and vortex centres against a region's solid cells (docs/method.md §4.3: solid before and
 //! while burning). A point inside a solid cell is mirrored out through the nearest exposed
 //! side of that cell (elastic, as with obstacles), and its velocity relative to the moving
 //! region's material point is reflected. A point with no way out (a cell solid on all four

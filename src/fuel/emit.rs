@@ -1,4 +1,4 @@
-//! Burning cells are sources (SPEC 4, rule (4)): each emits up to `emit` flame particles a
+//! Burning cells are sources (docs/method.md §4.3, rule (4)): each emits up to `emit` flame particles a
 //! step at temperature T0 and loses one unit of fuel for each. A particle starts just outside
 //! a random exposed side of its cell (a side without a solid neighbour), at a random place
 //! along it; a burning cell with no exposed side has no air to burn in and emits nothing.

@@ -1,13 +1,13 @@
-//! Fuel regions and the spread of fire (SPEC 4 and 7).
+//! Fuel regions and the spread of fire (docs/method.md §4 and §7).
 //!
 //! A region is a set of square cells of side L_o, each with fuel (whole units) and a
 //! temperature. It is kept as a graph from the start: a node per cell of the initial shape,
 //! an edge per 4-adjacency, and a pose (position and rotation) that a path can move. The
-//! grid form of SPEC 4 is the graph of a region that does not move; both run the same code.
+//! grid form of the paper's §2.3 is the graph of a region that does not move; both run the same code.
 //!
 //! States are derived, never stored: extinguished when the fuel is gone, burning when there
 //! is fuel and T >= the ignition temperature, unburnt otherwise. Extinguished cells leave the
-//! region (SPEC leaves it open): they neither conduct nor count as neighbours, so the cells
+//! region (the paper leaves it open: docs/method.md §4.1): they neither conduct nor count as neighbours, so the cells
 //! next to them gain an exposed side; they stop being solid unless the scene keeps them so.
 
 pub mod collide;

@@ -3,7 +3,7 @@
 //! ([`SceneError`]), and the file's tables ([`Tab`]).
 //!
 //! Each rule declares its section once, in its own module, as one struct generic over the
-//! value type, with [`section!`]: the same struct holds the checked decimals (`V = Val`) and,
+//! value type, with [`section!`](crate::section): the same struct holds the checked decimals (`V = Val`) and,
 //! converted once by the generated [`Convert`] implementation, the values in the run's number
 //! type (`V = N`). Its loader is a short function that reads a [`Tab`]; the keys it reads are
 //! the keys the file may have (any other key is refused at the end of loading).

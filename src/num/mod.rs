@@ -147,7 +147,8 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn to_f64(self) -> f64;
 }
 
-/// The one list of number formats a scene can name: variant, type, name. `Numeric`, its
+/// The one list of number formats a scene can name: variant and type (the name is the
+/// type's `Real::NAME`). `Numeric`, its
 /// names (for `--numeric`, its help and the error messages) and [`with_numeric!`] are all
 /// made from it. To add a format: implement [`Real`] for it (`fixed_impl.rs`), add a line
 /// here, and, if it is stored in 32 bits, implement [`Raw32`] for it.
@@ -156,11 +157,11 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
 macro_rules! __numeric_list {
     ($cb:ident ! ($($pre:tt)*)) => {
         $crate::$cb! {$($pre)*
-            [I16F16, $crate::num::I16F16, "I16F16"]
-            [I32F32, $crate::num::I32F32, "I32F32"]
-            [I24F8, $crate::num::I24F8, "I24F8"]
-            [I48F16, $crate::num::I48F16, "I48F16"]
-            [F64, f64, "f64"]
+            [I16F16, $crate::num::I16F16]
+            [I32F32, $crate::num::I32F32]
+            [I24F8, $crate::num::I24F8]
+            [I48F16, $crate::num::I48F16]
+            [F64, f64]
         }
     };
 }
@@ -168,16 +169,18 @@ macro_rules! __numeric_list {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __numeric_enum {
-    ($([$v:ident, $ty:ty, $name:literal])*) => {
+    ($([$v:ident, $ty:ty])*) => {
         /// The formats a scene can name.
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
         pub enum Numeric { $($v),* }
 
         impl Numeric {
             /// Every format, in the list's order.
-            pub const ALL: [Numeric; [$($name),*].len()] = [$(Numeric::$v),*];
-            /// Their names, as scene files and the command line write them.
-            pub const NAMES: [&'static str; [$($name),*].len()] = [$($name),*];
+            pub const ALL: [Numeric; [$(Numeric::$v),*].len()] = [$(Numeric::$v),*];
+            /// Their names (each format's `Real::NAME`), as scene files and the command line
+            /// write them.
+            pub const NAMES: [&'static str; [$(Numeric::$v),*].len()] =
+                [$(<$ty as $crate::num::Real>::NAME),*];
 
             pub fn name(self) -> &'static str {
                 match self { $(Numeric::$v => <$ty as $crate::num::Real>::NAME),* }
@@ -207,7 +210,7 @@ macro_rules! with_numeric {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __with_numeric {
-    (($numeric:expr) $N:ident ($body:expr) $([$v:ident, $ty:ty, $name:literal])*) => {
+    (($numeric:expr) $N:ident ($body:expr) $([$v:ident, $ty:ty])*) => {
         match $numeric {
             $( $crate::num::Numeric::$v => {
                 type $N = $ty;

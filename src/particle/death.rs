@@ -1,4 +1,4 @@
-//! Death (SPEC 3.3): a flame particle dies below its death temperature or at its lifetime
+//! Death (docs/method.md §3.6): a flame particle dies below its death temperature or at its lifetime
 //! (the cut that forms the flame's tips); every particle leaves the simulation at the domain
 //! edge (smoke only there).
 

@@ -1,4 +1,4 @@
-//! Sources (SPEC 3.1): each emits `rate` particles a step at temperature T0, at its point
+//! Sources (docs/method.md §3.1): each emits `rate` particles a step at temperature T0, at its point
 //! (with a uniform square jitter of half-width `jitter`) or uniformly in its box. A source
 //! on a path moves its point (or its box's centre) along the path. Each source draws from its
 //! own random stream.

@@ -1,6 +1,6 @@
 //! The kernels of eqs. (9) and (12), written in terms of s = d²/D² so that no square root
 //! is needed: since d²/(D/2)² = 4s, `g(d) = (1 - s) exp(-4 s)` for s < 1, else 0 (g(D) = 0
-//! by the formula). eq. (12) has the same shape with D1 (SPEC's reading of the OCR).
+//! by the formula). eq. (12) has the same shape with D1 (docs/method.md §3.5's reading of the OCR).
 //! s is computed by [`Real::norm2_mul`] from the offsets, so it keeps its precision at short
 //! range even in 16-bit formats.
 
@@ -50,7 +50,7 @@ mod tests {
             let range = N::ratio(num, den);
             let inv = inv_square(range);
             let g = |d: N| bell(scaled_dist2(d, N::ZERO, inv));
-            // g(0) = 1, g(D/2) = (3/4) e^-1, g(D) = 0: the three points SPEC names (D/2 as
+            // g(0) = 1, g(D/2) = (3/4) e^-1, g(D) = 0: the three points docs/method.md §3.3 names (D/2 as
             // the format holds it; 1/D² rounds, so g(D) is zero within the bound).
             assert_eq!(g(N::ZERO), N::ONE);
             let half = range.mul_ratio(1, 2);

@@ -1,4 +1,4 @@
-//! The 3x3 low-pass filter (SPEC 5): weights 1 2 1 / 2 4 2 / 1 2 1 over 16, edges replicated,
+//! The 3x3 low-pass filter (docs/method.md §5): weights 1 2 1 / 2 4 2 / 1 2 1 over 16, edges replicated,
 //! rounded to nearest.
 
 pub fn low_pass(src: &[u32], w: usize, h: usize, out: &mut Vec<u32>) {

@@ -1,4 +1,4 @@
-//! The picture (SPEC 5 and 6): unit streamlines drawn as ridge lines into a max Z-buffer,
+//! The picture (docs/method.md §5 and §6): unit streamlines drawn as ridge lines into a max Z-buffer,
 //! a 3x3 low-pass filter, colour ramps, and the compositing of flame and smoke, eq. (15).
 //!
 //! Everything is integer arithmetic on values taken from the state once per step

@@ -9,7 +9,7 @@ pub struct Ramp {
     pub stops: Stops,
 }
 
-/// Flame: from high to low white, yellow, red (SPEC 5), black where there is nothing.
+/// Flame: from high to low white, yellow, red (docs/method.md §5), black where there is nothing.
 pub const FLAME: Ramp = Ramp {
     name: "flame",
     stops: &[

@@ -1,4 +1,4 @@
-//! Ridge lines into a max Z-buffer (SPEC 5): a unit streamline of intensity ic contributes
+//! Ridge lines into a max Z-buffer (docs/method.md §5): a unit streamline of intensity ic contributes
 //! `ic * max(0, 1 - dist(p, segment) / w)` at pixel centre p (the two skirt quadrilaterals
 //! and the end cones in one formula), and each pixel keeps the largest value. Coordinates are
 //! pixels with 8 fractional bits, row 0 at the top; distances are exact integer square roots.

@@ -1,4 +1,4 @@
-//! Unit streamlines (SPEC 5): the segment u0 -> u1 that each particle travelled in a step,
+//! Unit streamlines (docs/method.md §5): the segment u0 -> u1 that each particle travelled in a step,
 //! its length L and its temperature T_p at u1, and the intensity
 //!
 //! `ic = 65535 * min(1, T_p / t_ref) * l_ref / (l_ref + L)`

@@ -3,7 +3,7 @@
 //! `load` reads the file's top-level keys and hands each section to the loader of the rule
 //! that owns it (`[particles]` to `particle`, `[[fuel]]` to `fuel::region`, ...): each section
 //! is one struct generic over its value type, declared in its rule's module. The checked
-//! [`Scene`] holds them with exact [`Decimal`]s tagged with their key and place in the file
+//! [`Scene`] holds them with exact [`Decimal`](crate::num::Decimal)s tagged with their key and place in the file
 //! (`Val`); `params` converts them once into the simulation's number type, so a value that
 //! the chosen format cannot hold is reported at its line like any other error. The format
 //! is documented in `docs/scene-format.md`.

@@ -2,7 +2,7 @@ use super::{compact, hash_vec};
 use crate::hash::StateHasher;
 use crate::num::Real;
 
-/// Where a vortex is in its life cycle (SPEC 2, eqs. (3)-(4)).
+/// Where a vortex is in its life cycle (docs/method.md §2.3-2.4, eqs. (3)-(4)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
     /// v_R rises linearly to v_max over `growth_steps`, radius constant (eq. (3)).

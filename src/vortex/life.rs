@@ -1,4 +1,4 @@
-//! The life cycle of a vortex (SPEC 2, eqs. (2)-(4)).
+//! The life cycle of a vortex (docs/method.md §2.2-2.5, eqs. (2)-(4)).
 //!
 //! - Growth (3) is evaluated in closed form, `v_R = v_max * k / n_c` after k of n_c = round(Tc/dt)
 //!   steps, so v_R reaches v_max exactly at Tc and each step adds v_max/n_c = a_c*dt (within

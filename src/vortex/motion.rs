@@ -1,10 +1,10 @@
-//! Vortex motion (SPEC 2.5): a centre moves with the field at its centre made by the other
+//! Vortex motion (docs/method.md §2.6): a centre moves with the field at its centre made by the other
 //! vortices and the wind (its own field does not act on itself: it is zero there anyway, and
-//! SPEC leaves it open), plus the particles' buoyancy f_v = (0, H T_c) with
+//! the paper leaves it open), plus the particles' buoyancy f_v = (0, H T_c) with
 //! `T_c = β Σ_j g_r(|c - x_j|) T_j`, what a particle standing at the centre would receive
 //! through eq. (8). Explicit Euler on the state at t: `c(t+dt) = c(t) + (u + f_v dt) dt`
 //! (dt: the motion clock's).
-//! A centre that leaves the domain dies; one that enters an obstacle bounces (SPEC 2.6).
+//! A centre that leaves the domain dies; one that enters an obstacle bounces (docs/method.md §2.7).
 
 use crate::domain::Domain;
 use crate::field::FieldView;
