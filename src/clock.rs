@@ -11,7 +11,10 @@
 //!   u + F dt, the paper's rule, bit for bit); positions move by v h;
 //! - a vortex centre (no velocity of its own) moves by (u + f_v dt) h.
 
+use crate::input::{Conv, SceneError, Val};
+use crate::num::exact::{int, Q};
 use crate::num::Real;
+use num_traits::One;
 
 #[derive(Clone, Debug)]
 pub struct MotionClock<N: Real> {
@@ -22,27 +25,47 @@ pub struct MotionClock<N: Real> {
     pub force_dt: N,
     pub alpha: N,
     pub beta: N,
+    /// The scene's dt, α and β, exactly: what a clock of other substeps derives from.
+    pub inputs: [Val; 3],
 }
 
 impl<N: Real> MotionClock<N> {
-    pub fn new(dt: N, alpha: N, beta: N, k: u32) -> Self {
+    /// The clock of `k` substeps for the scene's `dt`, `alpha` and `beta`: h = dt/k,
+    /// α' = 1 - (1-α)/k and β' = β/k, each exact and rounded once (k = 1: the scene's
+    /// values).
+    pub fn derive(inputs: [&Val; 3], k: u32, cv: &Conv) -> Result<Self, SceneError> {
+        let [dt, alpha, beta] = inputs;
         let k = k.max(1);
-        if k == 1 {
-            return MotionClock {
-                substeps: 1,
-                dt,
-                force_dt: dt,
-                alpha,
-                beta,
-            };
-        }
-        let k64 = k as i64;
-        MotionClock {
+        let force_dt = crate::input::conv::<N>(cv.file, dt)?;
+        let (h, a, b) = if k == 1 {
+            let c = |v: &Val| crate::input::conv::<N>(cv.file, v);
+            (force_dt, c(alpha)?, c(beta)?)
+        } else {
+            let kq = int(k as i64);
+            let one = Q::one();
+            (
+                cv.derive("substep_dt", "dt / substeps", &[dt], dt.exact() / &kq)?,
+                cv.derive(
+                    "substep_alpha",
+                    "1 - (1 - alpha) / substeps",
+                    &[alpha],
+                    &one - (&one - alpha.exact()) / &kq,
+                )?,
+                cv.derive(
+                    "substep_beta",
+                    "beta / substeps",
+                    &[beta],
+                    beta.exact() / &kq,
+                )?,
+            )
+        };
+        Ok(MotionClock {
             substeps: k,
-            dt: dt.mul_ratio(1, k64),
-            force_dt: dt,
-            alpha: N::ONE.sub(N::ONE.sub(alpha).mul_ratio(1, k64)),
-            beta: beta.mul_ratio(1, k64),
-        }
+            dt: h,
+            force_dt,
+            alpha: a,
+            beta: b,
+            inputs: [dt.clone(), alpha.clone(), beta.clone()],
+        })
     }
 }

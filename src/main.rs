@@ -163,6 +163,7 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
             )
         })?;
     }
+    warn_imprecise(&sc);
     if let Some(t) = c.threads {
         if t == 0 || t > 1024 {
             return Err(cli_error(&c.scene, "threads", "must lie in [1, 1024]"));
@@ -198,6 +199,17 @@ fn main() -> ExitCode {
         } => accuracy(&ladder, out, threads, force),
         Cmd::Scaling { ladder, out, force } => scaling(&ladder, out, force),
         Cmd::Hash { common } => hash(&common),
+    }
+}
+
+/// One warning line on stderr for each constant whose rounding to the run's format loses
+/// more than 1e-3 of it (`--explain` lists them all).
+fn warn_imprecise(sc: &Scene) {
+    let lines = kaen::with_numeric!(sc.numeric, N => {
+        kaen::scene::params::Params::<N>::from_scene(sc).map(|p| p.imprecise(1e-3)).unwrap_or_default()
+    });
+    for l in lines {
+        eprintln!("kaen: warning: {}: {l}", sc.file);
     }
 }
 

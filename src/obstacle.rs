@@ -80,21 +80,30 @@ pub enum Shape<N: Real> {
 }
 
 impl<N: Real> Shape<N> {
-    pub fn of(b: &Body<N>) -> Shape<N> {
-        match b {
-            Body::Box(r) => Shape::Box {
-                x0: r.x_min,
-                y0: r.y_min,
-                x1: r.x_max,
-                y1: r.y_max,
-            },
+    /// The shape in the run's format; a circle's r² from its exact radius, rounded once.
+    pub fn derive(e: &Body<Val>, cv: &Conv) -> Result<Shape<N>, SceneError> {
+        Ok(match e {
+            Body::Box(r) => {
+                let r: Rect<N> = r.convert(cv)?;
+                Shape::Box {
+                    x0: r.x_min,
+                    y0: r.y_min,
+                    x1: r.x_max,
+                    y1: r.y_max,
+                }
+            }
             Body::Circle { x, y, radius } => Shape::Circle {
-                x: *x,
-                y: *y,
-                r: *radius,
-                r2: radius.mul(*radius),
+                x: x.convert(cv)?,
+                y: y.convert(cv)?,
+                r: radius.convert(cv)?,
+                r2: cv.derive(
+                    "radius2",
+                    "radius * radius",
+                    &[radius],
+                    radius.exact() * radius.exact(),
+                )?,
             },
-        }
+        })
     }
 }
 

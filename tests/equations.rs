@@ -318,14 +318,15 @@ fn cooling_is_sign_symmetric() {
 #[test]
 fn substep_relaxation_is_sign_symmetric() {
     use kaen::particle::motion::{advance, Inputs};
-    use kaen::scene::params::MotionClock;
     let src = format!(
         "{}\n[particles]\nalpha = 0.9\nH = 3.0\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 2.0\nrate = 1\nT0 = 1.0\n",
         header(1)
     );
     let e = engine::<I16F16>(&src);
     let p = &e.params.p;
-    let clock = MotionClock::new(I16F16::ratio(1, 50), p.c.alpha, p.c.beta, 4);
+    let mut four = e.params.clone();
+    four.set_substeps(4).unwrap();
+    let clock = four.motion.clone();
     let mut ps = kaen::state::Particles::<I16F16>::new();
     let t = I16F16::ratio(3, 7);
     ps.push(

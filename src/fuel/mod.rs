@@ -17,10 +17,13 @@ pub mod heat;
 mod mask;
 pub mod region;
 
-use crate::input::SceneError;
+use crate::input::{Conv, Convert, SceneError, Val};
+use crate::num::exact::{self, Q};
 use crate::num::Real;
 use crate::rng;
 use geometry::Pose;
+use num_bigint::BigInt;
+use num_traits::One;
 pub use region::FuelRegion;
 
 /// No neighbour in that direction.
@@ -123,53 +126,71 @@ impl<N: Real> FuelState<N> {
 }
 
 impl<N: Real> FuelP<N> {
-    /// The region in the run's format: its graph, its start, and eq. (14)'s constants.
-    pub fn from_region(file: &str, r: &FuelRegion<N>, dt: N) -> Result<FuelP<N>, SceneError> {
-        let l = r.cell;
-        let cap = r.c_v.mul(l).mul(l);
-        let (nx, ny) = (r.nx as i64, r.ny as i64);
-        let (lookup, nbr) = graph(r);
-        let g_ref = (l.mul_ratio(nx, 2), l.mul_ratio(ny, 2));
-        let (ox, oy) = r.origin;
-        // Degrees to radians: π/180 from its decimal expansion, rounded once.
-        let deg = N::from_decimal(
-            crate::num::Decimal::parse("0.0174532925199432957692369").expect("constant"),
-        )
-        .unwrap_or(N::ZERO);
-        let path = r
-            .path
-            .iter()
-            .map(|&(s, x, y, a)| (s, x, y, a.mul(deg)))
-            .collect();
-        let kappa = r.lambda.mul(dt).div(cap);
-        let eta = r.h.mul(dt).div(r.c_v.mul(l));
-        check_stable(file, r, kappa, eta)?;
+    /// The region in the run's format: its graph, its start, and eq. (14)'s constants, each
+    /// derived from the scene's exact values and rounded once.
+    pub fn derive(e: &FuelRegion<Val>, dt: &Val, cv: &Conv) -> Result<FuelP<N>, SceneError> {
+        let r: FuelRegion<N> = e.convert(cv)?;
+        let k = Eq14::of(e, dt);
+        k.check_stable(cv.file, e)?;
+        let (lookup, nbr) = graph(&r);
+        let l = e.cell.exact();
+        let half = |n: u32| &l * Q::new(BigInt::from(n), BigInt::from(2));
+        let g_ref = (
+            cv.derive("grid_centre_x", "cell * nx / 2", &[&e.cell], half(e.nx))?,
+            cv.derive("grid_centre_y", "cell * ny / 2", &[&e.cell], half(e.ny))?,
+        );
+        let rest = Pose {
+            x: cv.derive(
+                "centre_x",
+                "x + cell * nx / 2",
+                &[&e.origin.0],
+                e.origin.0.exact() + half(e.nx),
+            )?,
+            y: cv.derive(
+                "centre_y",
+                "y + cell * ny / 2",
+                &[&e.origin.1],
+                e.origin.1.exact() + half(e.ny),
+            )?,
+            cos: N::ONE,
+            sin: N::ZERO,
+        };
         Ok(FuelP {
             name: r.name.clone(),
             stream: rng::stream_for(&format!("fuel:{}", r.name)),
-            l,
-            kappa,
-            sigma: r.c_s.div(cap),
-            eta,
+            l: r.cell,
+            kappa: cv.derive(
+                "kappa",
+                "lambda dt / (c_v cell²)",
+                &[&e.lambda.0, &e.c_v.0, &e.cell, dt],
+                k.kappa,
+            )?,
+            sigma: cv.derive(
+                "sigma",
+                "C_s / (c_v cell²)",
+                &[&e.c_s.0, &e.c_v.0, &e.cell],
+                k.sigma,
+            )?,
+            eta: cv.derive(
+                "eta",
+                "h dt / (c_v cell)",
+                &[&e.h.0, &e.c_v.0, &e.cell, dt],
+                k.eta,
+            )?,
             t_ign: r.ignition,
             emit: r.emit,
             t0: r.t0,
             solid_when_extinguished: r.solid_when_extinguished,
-            nx,
-            ny,
-            cells: r.cells.clone(),
+            nx: r.nx as i64,
+            ny: r.ny as i64,
+            init_temp: init_temps(e, &r),
+            path: path(e, cv)?,
+            cells: r.cells,
             lookup,
             nbr,
             init_fuel: r.fuel,
-            init_temp: init_temps(r),
             g_ref,
-            path,
-            rest: Pose {
-                x: ox.add(g_ref.0),
-                y: oy.add(g_ref.1),
-                cos: N::ONE,
-                sin: N::ZERO,
-            },
+            rest,
         })
     }
 
@@ -216,22 +237,68 @@ fn graph<N: Real>(r: &FuelRegion<N>) -> (Vec<u32>, Vec<[u32; 4]>) {
     (lookup, nbr)
 }
 
-/// Each cell's starting temperature: `hot` inside its box (by the cell's centre), else `temp`.
-fn init_temps<N: Real>(r: &FuelRegion<N>) -> Vec<N> {
-    let Some((rect, t)) = &r.hot else {
+/// Eq. (14)'s constants, exactly: κ = λ dt / (c_v L²), η = h dt / (c_v L), σ = C_s / (c_v L²).
+struct Eq14 {
+    kappa: Q,
+    eta: Q,
+    sigma: Q,
+}
+
+impl Eq14 {
+    fn of(e: &FuelRegion<Val>, dt: &Val) -> Eq14 {
+        let (l, cv) = (e.cell.exact(), e.c_v.0.exact());
+        let cap = &cv * &l * &l;
+        Eq14 {
+            kappa: e.lambda.0.exact() * dt.exact() / &cap,
+            eta: e.h.0.exact() * dt.exact() / (&cv * &l),
+            sigma: e.c_s.0.exact() / cap,
+        }
+    }
+
+    /// The explicit update of eq. (14) is stable (no cell overshoots its neighbours) only
+    /// while 4 κ + 4 η <= 1; beyond, the scene is refused rather than oscillate. Decided on
+    /// the exact values, so the same in every format.
+    fn check_stable(&self, file: &str, r: &FuelRegion<Val>) -> Result<(), SceneError> {
+        let four = (&self.kappa + &self.eta) * Q::from_integer(BigInt::from(4));
+        if four <= Q::one() {
+            return Ok(());
+        }
+        let v = &r.lambda.0;
+        Err(SceneError {
+            file: file.to_string(),
+            line: v.loc.line,
+            col: v.loc.col,
+            key: v.key.clone(),
+            msg: format!(
+                "eq. (14) is unstable here: 4 (lambda dt / (c_v L^2) + h dt / (c_v L)) = {:.3} > 1; lower lambda, h or dt, or raise c_v or cell",
+                exact::round_f64(&four)
+            ),
+        })
+    }
+}
+
+/// Each cell's starting temperature: `hot` inside its box (by the cell's centre, decided on
+/// the exact geometry), else `temp`.
+fn init_temps<N: Real>(e: &FuelRegion<Val>, r: &FuelRegion<N>) -> Vec<N> {
+    let Some((rect, _)) = &e.hot else {
         return vec![r.temp; r.cells.len()];
     };
-    let (l, (ox, oy)) = (r.cell, r.origin);
-    let half = l.mul_ratio(1, 2);
+    let t = r.hot.as_ref().map(|h| h.1).unwrap_or(r.temp);
+    let (l, ox, oy) = (e.cell.exact(), e.origin.0.exact(), e.origin.1.exact());
+    let (x0, x1, y0, y1) = (
+        rect.x_min.exact(),
+        rect.x_max.exact(),
+        rect.y_min.exact(),
+        rect.y_max.exact(),
+    );
+    let centre = |o: &Q, i: u32| o + &l * Q::new(BigInt::from(2 * i + 1), BigInt::from(2));
     r.cells
         .iter()
         .map(|&(x, y)| {
-            let cx = ox.add(l.mul_ratio(x as i64, 1)).add(half);
-            let cy = oy.add(l.mul_ratio(y as i64, 1)).add(half);
-            let inside =
-                cx >= rect.x_min && cx <= rect.x_max && cy >= rect.y_min && cy <= rect.y_max;
+            let (cx, cy) = (centre(&ox, x), centre(&oy, y));
+            let inside = cx >= x0 && cx <= x1 && cy >= y0 && cy <= y1;
             if inside {
-                *t
+                t
             } else {
                 r.temp
             }
@@ -239,26 +306,16 @@ fn init_temps<N: Real>(r: &FuelRegion<N>) -> Vec<N> {
         .collect()
 }
 
-/// The explicit update of eq. (14) is stable (no cell overshoots its neighbours) only while
-/// 4 κ + 4 η <= 1; beyond, the scene is refused rather than oscillate.
-fn check_stable<N: Real>(
-    file: &str,
-    r: &FuelRegion<N>,
-    kappa: N,
-    eta: N,
-) -> Result<(), SceneError> {
-    let four = kappa.add(eta).mul_ratio(4, 1);
-    if four <= N::ONE {
-        return Ok(());
-    }
-    Err(SceneError {
-        file: file.to_string(),
-        line: r.loc.line,
-        col: r.loc.col,
-        key: format!("{}.lambda", r.key),
-        msg: format!(
-            "eq. (14) is unstable here: 4 (lambda dt / (c_v L^2) + h dt / (c_v L)) = {:.3} > 1; lower lambda, h or dt, or raise c_v or cell",
-            four.to_f64()
-        ),
-    })
+/// The keyframes in the run's format, angles in radians: angle π/180 (π/180 to 24 digits,
+/// far beyond any format), rounded once.
+fn path<N: Real>(e: &FuelRegion<Val>, cv: &Conv) -> Result<Vec<(u64, N, N, N)>, SceneError> {
+    let deg = exact::of_text("0.0174532925199432957692369");
+    e.path
+        .iter()
+        .map(|(s, x, y, a)| {
+            let rad = cv.derive("angle_rad", "angle * pi / 180", &[a], a.exact() * &deg)?;
+            let c = |v: &Val| crate::input::Convert::convert::<N>(v, cv);
+            Ok((*s, c(x)?, c(y)?, rad))
+        })
+        .collect()
 }

@@ -2,7 +2,7 @@
 //! rows of a mask, or a picture), the constants of eq. (14), its start and its path.
 
 use super::mask;
-use crate::input::{Check, Loc, Rect, SceneError, Tab, Val};
+use crate::input::{Check, Exact, Loc, Rect, SceneError, Tab, Val};
 
 crate::section! {
     /// A region of square cells of side `cell` on a grid, kept as a graph (cells and their
@@ -16,10 +16,11 @@ crate::section! {
         pub fuel: u32,
         pub temp: V,
         pub ignition: V,
-        pub c_s: V,
-        pub h: V,
-        pub lambda: V,
-        pub c_v: V,
+        /// The constants of eq. (14) enter only κ, η and σ, computed exactly from them.
+        pub c_s: Exact,
+        pub h: Exact,
+        pub lambda: Exact,
+        pub c_v: Exact,
         pub emit: u32,
         pub t0: V,
         pub solid_when_extinguished: bool,
@@ -54,10 +55,10 @@ impl FuelRegion<Val> {
             fuel: t.int("fuel", 0, 1_000_000_000)? as u32,
             temp: t.num_or("temp", "0", Check::NonNegative)?,
             ignition: t.num("ignition", Check::Positive)?,
-            c_s: t.num("C_s", Check::NonNegative)?,
-            h: t.num("h", Check::NonNegative)?,
-            lambda: t.num("lambda", Check::NonNegative)?,
-            c_v: t.num("c_v", Check::Positive)?,
+            c_s: Exact(t.num("C_s", Check::NonNegative)?),
+            h: Exact(t.num("h", Check::NonNegative)?),
+            lambda: Exact(t.num("lambda", Check::NonNegative)?),
+            c_v: Exact(t.num("c_v", Check::Positive)?),
             emit: t.int_or("emit", 1, 0, 10_000)? as u32,
             t0: t.num_or("T0", "1", Check::NonNegative)?,
             solid_when_extinguished: t.bool_or("solid_when_extinguished", false)?,

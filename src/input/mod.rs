@@ -14,7 +14,10 @@ mod table;
 pub use error::{Loc, SceneError};
 pub use table::{edit_distance, Doc, Tab};
 
+use crate::num::exact::Q;
 use crate::num::{Decimal, Real};
+use num_traits::Zero;
+use std::cell::RefCell;
 
 /// A checked scene value: exact, with its key and place for messages.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,19 +80,58 @@ pub fn dec(s: &str) -> Decimal {
     Decimal::parse(s).expect("a decimal constant")
 }
 
-/// Converts one checked value to `N`, or says at its line that `N` cannot hold it.
+/// Converts one checked value to `N`, or says at its line that `N` cannot hold it: outside
+/// its range, or not zero but rounding to 0 (which would switch a rule off or make it
+/// meaningless, as `D = 1e-7` or a domain 1e-9 wide would).
 pub fn conv<N: Real>(file: &str, v: &Val) -> Result<N, SceneError> {
-    N::from_decimal(v.d).ok_or_else(|| SceneError {
+    let err = |msg: String| SceneError {
         file: file.to_string(),
         line: v.loc.line,
         col: v.loc.col,
         key: v.key.clone(),
-        msg: format!(
+        msg,
+    };
+    let n = N::from_decimal(v.d).ok_or_else(|| {
+        err(format!(
             "{} is outside the range of the number format {}",
             v.d,
             N::NAME
-        ),
-    })
+        ))
+    })?;
+    if n.is_zero() && !v.d.is_zero() {
+        return Err(err(rounds_to_zero::<N>(&v.d.to_string())));
+    }
+    Ok(n)
+}
+
+/// The message for a value that is not zero but that the format rounds to 0.
+fn rounds_to_zero<N: Real>(what: &str) -> String {
+    format!(
+        "{what} is not zero but rounds to 0 in {} (whose smallest step is {:e}): use a larger value or a finer format",
+        N::NAME,
+        N::EPS.to_f64()
+    )
+}
+
+/// A number the run uses, as the scene gives it or derived from it: its exact value and the
+/// value its format holds (for `--explain` and summary.json).
+#[derive(Clone, Debug)]
+pub struct Constant {
+    /// The key, or the derived constant's name.
+    pub name: String,
+    /// The scene keys it is derived from (empty for a scene value).
+    pub keys: Vec<String>,
+    /// How it is derived (empty for a scene value).
+    pub formula: &'static str,
+    pub exact: Q,
+    pub value: Q,
+}
+
+impl Constant {
+    /// |value - exact| / |exact|.
+    pub fn rel_err(&self) -> f64 {
+        crate::num::exact::rel_err(&self.value, &self.exact)
+    }
 }
 
 /// A section (or a part of one) that converts from checked decimals to the run's number
@@ -99,15 +141,93 @@ pub trait Convert {
     fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<Self::In<N>, SceneError>;
 }
 
-/// The conversion's context: the file, for messages.
+/// The conversion's context: the file, for messages, and the table of every value
+/// converted and every constant derived.
 pub struct Conv<'a> {
     pub file: &'a str,
+    pub table: RefCell<Vec<Constant>>,
+}
+
+impl<'a> Conv<'a> {
+    pub fn new(file: &'a str) -> Conv<'a> {
+        Conv {
+            file,
+            table: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// A derived constant: `exact` (computed from the scene's decimals without rounding)
+    /// rounded once to `N`. Refused at the first of `from` if the format cannot hold it, or
+    /// if it is not zero but rounds to 0.
+    pub fn derive<N: Real>(
+        &self,
+        name: &str,
+        formula: &'static str,
+        from: &[&Val],
+        exact: Q,
+    ) -> Result<N, SceneError> {
+        let at = from.first().copied();
+        let err = |msg: String| SceneError {
+            file: self.file.to_string(),
+            line: at.map_or(1, |v| v.loc.line),
+            col: at.map_or(1, |v| v.loc.col),
+            key: at.map(|v| v.key.clone()).unwrap_or_default(),
+            msg,
+        };
+        // Named in its section: `fuel[0].kappa` for `kappa` derived from `fuel[0].lambda`.
+        let section = at.and_then(|v| v.key.rsplit_once('.')).map(|(s, _)| s);
+        let name = match section {
+            Some(s) => format!("{s}.{name}"),
+            None => name.to_string(),
+        };
+        let what = format!("{name} = {formula} = {}", crate::num::exact::show(&exact));
+        let n = N::from_rational(&exact)
+            .ok_or_else(|| err(format!("{what} is outside the range of {}", N::NAME)))?;
+        if n.is_zero() && !exact.is_zero() {
+            return Err(err(rounds_to_zero::<N>(&what)));
+        }
+        self.table.borrow_mut().push(Constant {
+            name,
+            keys: from.iter().map(|v| v.key.clone()).collect(),
+            formula,
+            exact,
+            value: n.to_rational(),
+        });
+        Ok(n)
+    }
 }
 
 impl Convert for Val {
     type In<N: Real> = N;
     fn convert<N: Real>(&self, cv: &Conv<'_>) -> Result<N, SceneError> {
-        conv(cv.file, self)
+        let n: N = conv(cv.file, self)?;
+        cv.table.borrow_mut().push(Constant {
+            name: self.key.clone(),
+            keys: Vec::new(),
+            formula: "",
+            exact: self.exact(),
+            value: n.to_rational(),
+        });
+        Ok(n)
+    }
+}
+
+impl Val {
+    /// The value, exactly.
+    pub fn exact(&self) -> Q {
+        crate::num::exact::of_decimal(self.d)
+    }
+}
+
+/// A scene value that only enters derived constants: kept exact in every stage (so no rule
+/// reads it rounded).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exact(pub Val);
+
+impl Convert for Exact {
+    type In<N: Real> = Exact;
+    fn convert<N: Real>(&self, _: &Conv<'_>) -> Result<Exact, SceneError> {
+        Ok(self.clone())
     }
 }
 

@@ -46,6 +46,35 @@ macro_rules! impl_fixed {
                 <$R>::try_from(raw).ok().map(<$T>::from_bits)
             }
 
+            fn from_rational(q: &crate::num::exact::Q) -> Option<Self> {
+                let raw = crate::num::exact::round_scaled(q, $F)?;
+                <$R>::try_from(raw).ok().map(<$T>::from_bits)
+            }
+
+            fn floor_affine(self, a: i128, b: i128, c: i128) -> i64 {
+                // floor((a 2^F + b raw) / (c 2^F)) in i128 where it fits; exactly otherwise.
+                let raw = self.to_bits() as i128;
+                let fast = a
+                    .checked_mul(1i128 << $F)
+                    .zip(b.checked_mul(raw))
+                    .and_then(|(x, y)| x.checked_add(y))
+                    .zip(c.checked_mul(1i128 << $F));
+                match fast {
+                    Some((n, d)) => {
+                        let f = n.div_euclid(d);
+                        f.clamp(i64::MIN as i128, i64::MAX as i128) as i64
+                    }
+                    None => crate::num::exact::floor_affine(&self.to_rational(), a, b, c),
+                }
+            }
+
+            fn to_rational(self) -> crate::num::exact::Q {
+                crate::num::exact::Q::new(
+                    num_bigint::BigInt::from(self.to_bits()),
+                    num_bigint::BigInt::from(1u8) << $F,
+                )
+            }
+
             fn ratio(num: i64, den: i64) -> Self {
                 let n = (num as i128) << $F;
                 let d = den as i128;

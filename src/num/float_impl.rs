@@ -38,6 +38,13 @@ impl Real for f64 {
         let v = d.to_f64();
         (v.abs() <= LIMIT).then_some(v)
     }
+    fn from_rational(q: &crate::num::exact::Q) -> Option<Self> {
+        let v = crate::num::exact::round_f64(q);
+        (v.abs() <= LIMIT).then_some(v)
+    }
+    fn to_rational(self) -> crate::num::exact::Q {
+        crate::num::exact::Q::from_float(self).unwrap_or_default()
+    }
     fn ratio(num: i64, den: i64) -> Self {
         clamp(num as f64 / den as f64)
     }

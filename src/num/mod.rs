@@ -18,6 +18,7 @@
 //! so that the reference and the fixed formats bound the same runaway cases the same way.
 
 pub mod decimal;
+pub mod exact;
 mod fixed_impl;
 mod float_impl;
 pub(crate) mod lanes;
@@ -52,6 +53,18 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
 
     /// Converts a scene value; `None` if it lies outside the format's range.
     fn from_decimal(d: Decimal) -> Option<Self>;
+    /// The value of the format nearest to an exact rational (fixed formats: ties away from
+    /// zero; f64: ties to even), `None` outside its range: how every derived constant is
+    /// made, from the scene's exact decimals, with one rounding.
+    fn from_rational(q: &exact::Q) -> Option<Self>;
+    /// The value, exactly.
+    fn to_rational(self) -> exact::Q;
+    /// floor((a + b self) / c) for integers a, b and c > 0, exactly (saturating to the i64
+    /// range): how output code turns a value into pixels and intensities from its exact
+    /// value, so that equal values give equal pictures in every format.
+    fn floor_affine(self, a: i128, b: i128, c: i128) -> i64 {
+        exact::floor_affine(&self.to_rational(), a, b, c)
+    }
     /// `num / den`, correctly rounded (den > 0).
     fn ratio(num: i64, den: i64) -> Self;
     fn from_int(v: i64) -> Self {

@@ -325,7 +325,7 @@ mod tests {
         for (num, den) in [(267, 10000), (2, 100), (8, 100), (1, 2), (3, 1)] {
             for bits in [16u32, 10, 6] {
                 let d1 = N::ratio(num, den);
-                let t = KernelTables::with_bits(d1, bits);
+                let t = KernelTables::with_bits(d1, inv_square(d1), bits);
                 let k1 = inv_square(d1);
                 let (_, _, force) = t.columns().expect("a table");
                 let raw: Vec<i32> = force.iter().map(|f| f.to_bits()).collect();

@@ -9,7 +9,7 @@
 
 use crate::num::Real;
 use crate::particle::interaction_avx512::force_bound;
-use crate::particle::kernels::{bell, inv_square};
+use crate::particle::kernels::bell;
 use std::sync::{Arc, OnceLock};
 
 /// The most bits a table may have (2^16 entries per kernel).
@@ -58,9 +58,10 @@ pub fn force_over_d<N: Real>(s: N, d1: N) -> N {
 
 impl<N: Real> KernelTables<N> {
     /// The default: exact tables where the format allows them, else per-pair kernels.
-    pub fn exact(d1: N) -> Self {
+    /// `inv_d1_2` is the run's 1/D1² (the key of the vector kernel's force bound).
+    pub fn exact(d1: N, inv_d1_2: N) -> Self {
         if N::FRAC_BITS <= MAX_BITS {
-            Self::with_bits(d1, N::FRAC_BITS)
+            Self::with_bits(d1, inv_d1_2, N::FRAC_BITS)
         } else {
             Self::direct(d1)
         }
@@ -81,7 +82,7 @@ impl<N: Real> KernelTables<N> {
 
     /// A table of 2^bits cells (bits clamped to [1, MAX_BITS] and to the format's own
     /// resolution, at which it is exact).
-    pub fn with_bits(d1: N, bits: u32) -> Self {
+    pub fn with_bits(d1: N, inv_d1_2: N, bits: u32) -> Self {
         let bits = bits.clamp(1, MAX_BITS).min(N::FRAC_BITS);
         let exact = bits == N::FRAC_BITS;
         let n = 1usize << bits;
@@ -99,10 +100,10 @@ impl<N: Real> KernelTables<N> {
             .chain([N::ZERO])
             .collect();
         let peak = |t: &[N]| t.iter().fold(N::ZERO, |m, v| m.max(v.abs()));
-        // The vector kernel's bound for the 1/D1² the parameters derive from D1, made here
-        // (about a millisecond for 2^16 cells) rather than in the first step.
+        // The vector kernel's bound for the run's 1/D1², made here (about a millisecond for
+        // 2^16 cells) rather than in the first step.
         let vector_bound = Arc::new(OnceLock::new());
-        let k1 = inv_square(d1);
+        let k1 = inv_d1_2;
         if let Some(l) = N::LANES {
             let (k1, shift) = (l.one(&k1) as i64, N::FRAC_BITS - bits);
             let _ = vector_bound.set((k1, force_bound(N::FRAC_BITS, shift, k1, (l.raw)(&force_t))));
@@ -189,10 +190,11 @@ impl<N: Real> KernelTables<N> {
 mod tests {
     use super::*;
     use crate::num::{I16F16, I24F8, I32F32, I48F16};
+    use crate::particle::kernels::inv_square;
 
     /// Every entry of the default table equals the per-pair kernel at that s.
     fn exact_everywhere<N: Real>(d1: N) {
-        let t = KernelTables::exact(d1);
+        let t = KernelTables::exact(d1, inv_square(d1));
         assert!(t.is_exact());
         assert_eq!(t.entries(), 1 << N::FRAC_BITS);
         let direct = KernelTables::direct(d1);
@@ -217,8 +219,12 @@ mod tests {
 
     #[test]
     fn wide_formats_compute_per_pair() {
-        assert_eq!(KernelTables::exact(I32F32::ratio(8, 100)).entries(), 0);
-        assert_eq!(KernelTables::exact(0.08f64).entries(), 0);
+        let d = I32F32::ratio(8, 100);
+        assert_eq!(KernelTables::exact(d, inv_square(d)).entries(), 0);
+        assert_eq!(
+            KernelTables::exact(0.08f64, inv_square(0.08f64)).entries(),
+            0
+        );
     }
 
     /// A coarse table's bell error shrinks as it gets finer (|g'(s)| = e^(-4s) (5 - 4s) <= 5,
@@ -227,7 +233,7 @@ mod tests {
     fn coarse_tables_converge() {
         let mut last = f64::INFINITY;
         for bits in [6, 8, 10, 12] {
-            let t = KernelTables::with_bits(0.08f64, bits);
+            let t = KernelTables::with_bits(0.08f64, inv_square(0.08f64), bits);
             assert!(!t.is_exact());
             let worst = (0..4000)
                 .map(|k| k as f64 / 4000.0)

@@ -9,10 +9,11 @@ pub mod kernel_table;
 pub mod kernels;
 pub mod motion;
 
-use crate::input::{Check, SceneError, Tab, Val};
+use crate::input::{Check, Conv, SceneError, Tab, Val};
+use crate::num::exact::Q;
 use crate::num::{Decimal, Real};
 use kernel_table::KernelTables;
-use kernels::inv_square;
+use num_traits::{One, Zero};
 
 crate::section! {
     /// `[particles]`: the constants of eqs. (8)-(12) and the flames' death (paper §2.2).
@@ -119,25 +120,43 @@ pub struct KernelConsts<N: Real> {
 }
 
 impl<N: Real> KernelConsts<N> {
-    pub fn of(c: &ParticleConsts<N>) -> KernelConsts<N> {
-        let (d, d1) = (c.d, c.d1);
-        KernelConsts {
-            d2: d.mul(d),
-            inv_d2: inv_square(d),
-            d1_2: d1.mul(d1),
-            inv_d1_2: inv_square(d1),
+    /// D², 1/D², D1², 1/D1², each from the exact D and D1, rounded once (1/D² is 0 where D
+    /// is: no kernel).
+    pub fn derive(
+        e: &ParticleConsts<Val>,
+        c: &ParticleConsts<N>,
+        cv: &Conv,
+    ) -> Result<Self, SceneError> {
+        let (d, d1) = (e.d.exact(), e.d1.exact());
+        let square = |name, v: &Val, q: &Q| cv.derive::<N>(name, "range²", &[v], q * q);
+        let inverse = |name, v: &Val, q: &Q| -> Result<N, SceneError> {
+            if q.is_zero() {
+                return Ok(N::ZERO);
+            }
+            cv.derive::<N>(name, "1 / range²", &[v], Q::one() / (q * q))
+        };
+        let (inv_d2, inv_d1_2) = (
+            inverse("inv_D2", &e.d, &d)?,
+            inverse("inv_D1_2", &e.d1, &d1)?,
+        );
+        Ok(KernelConsts {
+            d2: square("D2", &e.d, &d)?,
+            inv_d2,
+            d1_2: square("D1_2", &e.d1, &d1)?,
+            inv_d1_2,
             same_range: d == d1,
-            d1_within_d: inv_square(d1) >= inv_square(d),
-            tables: KernelTables::exact(d1),
-        }
+            d1_within_d: inv_d1_2 >= inv_d2,
+            tables: KernelTables::exact(c.d1, inv_d1_2),
+        })
     }
 }
 
 impl<N: Real> ParticleP<N> {
-    pub fn of(c: ParticleConsts<N>) -> ParticleP<N> {
-        ParticleP {
-            k: KernelConsts::of(&c),
+    pub fn derive(e: &ParticleConsts<Val>, cv: &Conv) -> Result<ParticleP<N>, SceneError> {
+        let c: ParticleConsts<N> = crate::input::Convert::convert(e, cv)?;
+        Ok(ParticleP {
+            k: KernelConsts::derive(e, &c, cv)?,
             c,
-        }
+        })
     }
 }

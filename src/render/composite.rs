@@ -23,6 +23,9 @@ pub struct Frame {
     pub width: u32,
     pub height: u32,
     pub rgb: Vec<u8>,
+    /// Colour channels whose light exceeded 255 and were clamped there (the render's
+    /// saturations; not part of the hash).
+    pub clamped: u64,
 }
 
 impl Frame {
@@ -39,52 +42,51 @@ impl Frame {
 /// eq. (15) on one pixel: base (scene plus flame light) dimmed by t = 1 - k H, plus smoke.
 #[inline]
 pub fn composite_pixel(base: [u8; 3], smoke_colour: [u8; 3], h: u32, k_q16: i64) -> [u8; 3] {
+    pixel(base.map(u32::from), smoke_colour, h, k_q16).0
+}
+
+/// eq. (15) on one pixel, with the number of channels clamped at 255. `t` is clamped to
+/// [0, 1] by eq. (15) itself (smoke denser than 1/k hides the light entirely); H <= 65535 by
+/// construction of the ridge heights.
+#[inline]
+fn pixel(base: [u32; 3], smoke_colour: [u8; 3], h: u32, k_q16: i64) -> ([u8; 3], u32) {
     let t = (65536 - k_q16 * h.min(65535) as i64 / 65535).clamp(0, 65536);
     let mut c = [0u8; 3];
+    let mut clamped = 0;
     for ch in 0..3 {
         let v = (t * base[ch] as i64 + 32768) / 65536 + smoke_colour[ch] as i64;
+        clamped += (v > 255) as u32;
         c[ch] = v.min(255) as u8;
     }
-    c
+    (c, clamped)
 }
 
-fn add(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
-    [
-        a[0].saturating_add(b[0]),
-        a[1].saturating_add(b[1]),
-        a[2].saturating_add(b[2]),
-    ]
-}
-
-/// Flame light over the scene, then eq. (15) with the smoke, pixel by pixel.
-pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> Vec<u8> {
+/// Flame light over the scene, then eq. (15) with the smoke, pixel by pixel; the number of
+/// channels clamped at 255. The scene and the flame's light add unclamped (in u32) until
+/// the final colour.
+pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> (Vec<u8>, u64) {
     let mut rgb = Vec::with_capacity(bg.len() * 3);
+    let mut clamped = 0u64;
     for i in 0..bg.len() {
-        let base = add(bg[i], o.flame_ramp.colour(flame[i]));
-        rgb.extend_from_slice(&composite_pixel(
-            base,
-            o.smoke_ramp.colour(smoke[i]),
-            smoke[i],
-            o.k_q16,
-        ));
+        let light = o.flame_ramp.colour(flame[i]);
+        let base = [0, 1, 2].map(|c| bg[i][c] as u32 + light[c] as u32);
+        let (c, n) = pixel(base, o.smoke_ramp.colour(smoke[i]), smoke[i], o.k_q16);
+        clamped += n as u64;
+        rgb.extend_from_slice(&c);
     }
-    rgb
+    (rgb, clamped)
 }
 
 /// The scene underneath: obstacles and fuel cells, sampled at pixel centres.
-fn background<N: Real>(s: &Snapshot<N>, px: &ToPixels<N>, w: usize, h: usize) -> Vec<[u8; 3]> {
+fn background<N: Real>(s: &Snapshot<N>, px: &ToPixels, w: usize, h: usize) -> Vec<[u8; 3]> {
     let (shapes, poses) = (&s.shapes, &s.poses);
     let mut out = vec![BACKGROUND; w * h];
     if shapes.is_empty() && s.fuels.is_empty() {
         return out;
     }
     for y in 0..h {
-        let wy = s
-            .domain
-            .height
-            .sub(N::ratio(2 * y as i64 + 1, 2).div(px.scale));
         for x in 0..w {
-            let wx = N::ratio(2 * x as i64 + 1, 2).div(px.scale);
+            let (wx, wy) = px.centre::<N>(x as i64, y as i64);
             if obstacle::inside_any(shapes, wx, wy) {
                 out[y * w + x] = OBSTACLE;
                 continue;
@@ -108,7 +110,7 @@ fn background<N: Real>(s: &Snapshot<N>, px: &ToPixels<N>, w: usize, h: usize) ->
 /// Draws a frame from the streamlines of the last steps.
 pub fn render<N: Real>(
     snap: &Snapshot<N>,
-    px: &ToPixels<N>,
+    px: &ToPixels,
     steps: &[Vec<Segment>],
     o: &RenderOpts,
 ) -> Frame {
@@ -118,7 +120,7 @@ pub fn render<N: Real>(
 /// A frame and its unfiltered flame and smoke ridge buffers.
 pub fn render_layers<N: Real>(
     snap: &Snapshot<N>,
-    px: &ToPixels<N>,
+    px: &ToPixels,
     steps: &[Vec<Segment>],
     o: &RenderOpts,
 ) -> (Frame, ZBuffer, ZBuffer) {
@@ -135,11 +137,12 @@ pub fn render_layers<N: Real>(
     low_pass(&flame.data, w, h, &mut f);
     low_pass(&smoke.data, w, h, &mut sm);
     let bg = background(snap, px, w, h);
-    let rgb = compose(&bg, &f, &sm, o);
+    let (rgb, clamped) = compose(&bg, &f, &sm, o);
     let mut frame = Frame {
         width: o.width,
         height: o.height,
         rgb,
+        clamped,
     };
     if o.vortices {
         overlay_vortices(snap, px, &mut frame);
@@ -151,7 +154,7 @@ pub fn render_layers<N: Real>(
 }
 
 /// Vortices as rings of radius R (blue counter-clockwise, green clockwise), as in figure 1.
-fn overlay_vortices<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame) {
+fn overlay_vortices<N: Real>(snap: &Snapshot<N>, px: &ToPixels, f: &mut Frame) {
     let v = &snap.world.vortices;
     let (w, h) = (f.width as i64, f.height as i64);
     for i in 0..v.len() {
@@ -179,7 +182,7 @@ fn overlay_vortices<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame
 
 /// The field's velocity (vortices and wind) as arrows on a 32-pixel lattice: a line from
 /// each lattice point along the velocity (0.1 s of travel), its head marked.
-fn overlay_arrows<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame) {
+fn overlay_arrows<N: Real>(snap: &Snapshot<N>, px: &ToPixels, f: &mut Frame) {
     let mut view = crate::field::FieldView::new();
     view.build(&snap.world.vortices);
     let wind = snap.wind;
@@ -193,8 +196,7 @@ fn overlay_arrows<N: Real>(snap: &Snapshot<N>, px: &ToPixels<N>, f: &mut Frame) 
     let tenth = N::ratio(1, 10);
     for gy in (16..h).step_by(32) {
         for gx in (16..w).step_by(32) {
-            let wx = N::from_int(gx).div(px.scale);
-            let wy = snap.domain.height.sub(N::from_int(gy).div(px.scale));
+            let (wx, wy) = px.centre::<N>(gx, gy);
             let (vx, vy) = view.velocity_at(wx, wy, None);
             let (vx, vy) = (vx.add(wind.0), vy.add(wind.1));
             let a = px.q8(wx, wy);

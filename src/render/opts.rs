@@ -34,6 +34,8 @@ pub struct RenderOpts {
     pub gif: bool,
     /// Overlay the field's velocity as arrows.
     pub arrows: bool,
+    /// The domain's width and height, exactly (the pixel mapping's scale).
+    pub domain: (Decimal, Decimal),
     /// Also plot the cross-section of a streamline's ridge against the tent (figure 7).
     pub profile: bool,
 }
@@ -41,7 +43,9 @@ pub struct RenderOpts {
 impl RenderOpts {
     /// The renderer's defaults for a scene without `[render]` (used by `kaen render`).
     pub fn default_for(domain: &Domain<Val>) -> RenderOpts {
-        Self::with_size(640, height_px(640, domain))
+        let mut o = Self::with_size(640, height_px(640, domain));
+        o.domain = (domain.width.d, domain.height.d);
+        o
     }
 
     /// The defaults of every key (see docs/rendering.md) for a frame of this size.
@@ -62,6 +66,7 @@ impl RenderOpts {
             gif: false,
             profile: false,
             arrows: false,
+            domain: (Decimal::int(width as i64), Decimal::int(height as i64)),
         }
     }
 }
@@ -107,6 +112,7 @@ impl RenderOpts {
             gif: t.bool_or("gif", true)?,
             profile: t.bool_or("profile", false)?,
             arrows: t.bool_or("arrows", false)?,
+            domain: (domain.width.d, domain.height.d),
         })
     }
 }

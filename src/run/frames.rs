@@ -5,7 +5,7 @@ use super::plots::write_png;
 use super::RunError;
 use crate::num::Real;
 use crate::render::composite::{render, render_layers, Frame};
-use crate::render::streamlines::{positions, segments, Segment, ToPixels};
+use crate::render::streamlines::{positions, segments, Heat, Segment, ToPixels};
 use crate::render::ZBuffer;
 use crate::render::{RenderOpts, Snapshot};
 use crate::state::World;
@@ -18,22 +18,19 @@ use std::path::{Path, PathBuf};
 /// The streamlines of the last `exposure` steps, and how to turn them into a frame.
 pub struct Exposure<N: Real> {
     pub opts: RenderOpts,
-    px: ToPixels<N>,
-    /// Full-intensity temperatures of flame and smoke.
-    t_ref: (N, N),
+    px: ToPixels,
+    /// The temperature part of the intensity, for flame and smoke.
+    heat: (Heat, Heat),
     before: Vec<(u64, N, N)>,
     ring: VecDeque<Vec<Segment>>,
 }
 
 impl<N: Real> Exposure<N> {
     pub fn new(opts: RenderOpts, eng: &Engine<N>) -> Exposure<N> {
-        let p = &eng.params;
+        let _ = eng;
         Exposure {
-            px: ToPixels::new(opts.width, p.domain.width, p.domain.height),
-            t_ref: (
-                N::from_decimal(opts.t_ref).unwrap_or(N::ONE),
-                N::from_decimal(opts.smoke_t_ref).unwrap_or(N::ONE),
-            ),
+            px: ToPixels::new(opts.width, opts.domain.0, opts.domain.1),
+            heat: (Heat::new(opts.t_ref), Heat::new(opts.smoke_t_ref)),
             opts,
             before: Vec::new(),
             ring: VecDeque::new(),
@@ -54,7 +51,7 @@ impl<N: Real> Exposure<N> {
             &self.before,
             &w.particles,
             &self.px,
-            self.t_ref,
+            self.heat,
             &self.opts,
             &mut segs,
         );
@@ -91,6 +88,8 @@ pub struct FrameWriter<N: Real> {
     gif: Option<gif::Encoder<BufWriter<File>>>,
     gif_path: PathBuf,
     pub hashes: Vec<(u64, u64)>,
+    /// Colour channels clamped at 255 over every frame written (the render's saturations).
+    pub clamped: u64,
     /// For the profile plot: the last frame's flame ridge buffer and streamline.
     pub last_profile: Option<(ZBuffer, Segment)>,
 }
@@ -125,6 +124,7 @@ impl<N: Real> FrameWriter<N> {
             gif,
             gif_path,
             hashes: Vec::new(),
+            clamped: 0,
             last_profile: None,
         })
     }
@@ -148,6 +148,7 @@ impl<N: Real> FrameWriter<N> {
         let path = self.dir.join(format!("{step:05}.png"));
         write_png(&path, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
         self.hashes.push((step, f.hash()));
+        self.clamped += f.clamped;
         if let Some(enc) = &mut self.gif {
             let mut frame = gif::Frame::from_rgb_speed(f.width as u16, f.height as u16, &f.rgb, 10);
             frame.delay = (eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0)

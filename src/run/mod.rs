@@ -103,14 +103,15 @@ pub fn explain(scene: &Scene) -> Result<String, SceneError> {
         let params = Params::<N>::from_scene(scene)?;
         let eng = Engine::new(params);
         Ok(format!(
-            "scene {} ({} steps, {}, {} substep(s), {} kernels):\n{}approximations: {}\n",
+            "scene {} ({} steps, {}, {} substep(s), {} kernels):\n{}approximations: {}\n{}",
             scene.name,
             scene.steps,
             N::NAME,
             scene.substeps,
             eng.kernels.name(),
             eng.plan.explain(),
-            scene.approx.describe()
+            scene.approx.describe(),
+            constants_table(&eng.params),
         ))
     })
 }
@@ -237,6 +238,46 @@ fn draw_figures<N: Real>(
     figures::draw_all(dir, &data).map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
 }
 
+/// The constants of `--explain`: each with its exact value, its value in the format and the
+/// relative rounding error (the derived ones with their formula).
+fn constants_table<N: Real>(p: &Params<N>) -> String {
+    use crate::num::exact::show;
+    let mut s = format!("constants ({}; relative rounding error):\n", N::NAME);
+    for c in &p.constants {
+        let how = match c.formula.is_empty() {
+            true => String::new(),
+            false => format!("  = {}", c.formula),
+        };
+        s.push_str(&format!(
+            "    {:<34} {:>14} -> {:<14} {:>8.1e}{how}\n",
+            c.name,
+            show(&c.exact),
+            show(&c.value),
+            c.rel_err()
+        ));
+    }
+    s
+}
+
+/// Every scene value and derived constant: its exact value, its value in the run's format
+/// and the relative rounding error.
+fn constants_json<N: Real>(p: &Params<N>) -> serde_json::Value {
+    use crate::num::exact::round_f64;
+    p.constants
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "name": c.name,
+                "from": c.keys,
+                "formula": c.formula,
+                "exact": round_f64(&c.exact),
+                "value": round_f64(&c.value),
+                "relative_error": c.rel_err(),
+            })
+        })
+        .collect()
+}
+
 /// summary.json.
 fn summary<N: Real>(
     scene: &Scene,
@@ -254,6 +295,12 @@ fn summary<N: Real>(
         );
     }
     let series = &rec.series;
+    let by_pass: serde_json::Map<String, serde_json::Value> = eng
+        .plan
+        .passes
+        .iter()
+        .map(|(p, _)| (p.name().to_string(), eng.pass_saturations[p.index()].into()))
+        .collect();
     serde_json::json!({
         "scene": scene.name,
         "file": scene.file,
@@ -266,6 +313,10 @@ fn summary<N: Real>(
         "final_hash": hex(eng.world.hash()),
         "kaen_version": env!("CARGO_PKG_VERSION"),
         "saturations": eng.saturations,
+        "saturations_by_pass": by_pass,
+        "render_saturations": frames.map(|f| f.clamped).unwrap_or(0),
+        "dt_effective": eng.params.motion.dt.to_f64(),
+        "constants": constants_json(&eng.params),
         "threads": rayon::current_num_threads(),
         "kernels": eng.kernels.name(),
         "particles_final": eng.world.particles.len(),

@@ -4,12 +4,12 @@
 
 use super::figures::{self, Series};
 use super::stats::{self, fuel_rows, radius_counts, StatsRow};
-use super::stats::{FUEL_HEADER, RADIUS_HEADER, STATS_HEADER};
+use super::stats::{FUEL_HEADER, RADIUS_HEADER, SATURATIONS_HEADER, STATS_HEADER};
 use super::traces::Traces;
 use super::RunError;
 use crate::num::Real;
 use crate::scene::params::Params;
-use crate::step::{Engine, StepReport};
+use crate::step::{Engine, Pass, StepReport};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -43,6 +43,10 @@ impl Csv {
 pub struct Recorder<N: Real> {
     stats: Csv,
     radius: Csv,
+    /// saturations.csv: per step and pass, the passes that saturated.
+    saturations: Csv,
+    /// Each pass's saturations before this step.
+    sat_before: [u64; Pass::COUNT],
     fuel: Option<Csv>,
     fuel_every: u64,
     /// Steps at which the fuel temperature map is drawn.
@@ -67,6 +71,8 @@ impl<N: Real> Recorder<N> {
         Ok(Recorder {
             stats: Csv::create(dir.join("stats.csv"), &STATS_HEADER)?,
             radius: Csv::create(dir.join("radius.csv"), &RADIUS_HEADER)?,
+            saturations: Csv::create(dir.join("saturations.csv"), &SATURATIONS_HEADER)?,
+            sat_before: [0; Pass::COUNT],
             fuel,
             fuel_every: p.output.fuel_every as u64,
             map_steps: (1..=4).map(|k| (p.steps * k / 4).max(1)).collect(),
@@ -103,6 +109,20 @@ impl<N: Real> Recorder<N> {
         }
         self.traces.record(w)?;
         self.series.push(&row);
+        self.saturations_step(eng)
+    }
+
+    /// A row of saturations.csv for each pass that saturated in this step.
+    fn saturations_step(&mut self, eng: &Engine<N>) -> Result<(), RunError> {
+        for p in Pass::ALL {
+            let (now, before) = (eng.pass_saturations[p.index()], self.sat_before[p.index()]);
+            if now != before {
+                let step = eng.world.step.to_string();
+                self.saturations
+                    .row([step, p.name().to_string(), (now - before).to_string()])?;
+            }
+            self.sat_before[p.index()] = now;
+        }
         Ok(())
     }
 
@@ -129,6 +149,7 @@ impl<N: Real> Recorder<N> {
     pub fn flush(&mut self) -> Result<(), RunError> {
         self.stats.flush()?;
         self.radius.flush()?;
+        self.saturations.flush()?;
         if let Some(f) = &mut self.fuel {
             f.flush()?;
         }

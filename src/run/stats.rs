@@ -37,6 +37,9 @@ pub const FUEL_HEADER: [&str; 7] = ["step", "cell", "x", "y", "state", "fuel", "
 
 pub const RADIUS_HEADER: [&str; 5] = ["step", "r_lo", "r_hi", "alive", "born"];
 
+/// saturations.csv: the saturations of each pass that had any, step by step.
+pub const SATURATIONS_HEADER: [&str; 3] = ["step", "pass", "saturations"];
+
 /// One row of `stats.csv`. Temperatures are over all live particles (0 when there are none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StatsRow {
@@ -54,7 +57,8 @@ pub struct StatsRow {
 }
 
 /// The fuel cells of all regions. `front` is the largest x (world) of a cell that has caught
-/// fire (burning or burnt out): where the fire has reached along x (NaN before).
+/// fire (burning or burnt out): where the fire has reached along x; 0 while no cell has
+/// caught fire (and in a scene without fuel, like every other fuel column).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FuelStats {
     pub unburnt: u64,
@@ -69,10 +73,8 @@ pub struct FuelStats {
 
 impl FuelStats {
     pub fn of<N: Real>(w: &World<N>, p: &Params<N>) -> FuelStats {
-        let mut s = FuelStats {
-            front: f64::NAN,
-            ..Default::default()
-        };
+        let mut s = FuelStats::default();
+        let mut caught = false;
         let (mut lo, mut hi) = (N::MAX, N::MAX.neg());
         let mut acc = N::ACC_ZERO;
         let mut n = 0u64;
@@ -87,9 +89,10 @@ impl FuelStats {
                 }
                 if st.state(f, i) != CellState::Unburnt {
                     let x = f.centre_world(&pose, i).0.to_f64();
-                    if s.front.is_nan() || x > s.front {
+                    if !caught || x > s.front {
                         s.front = x;
                     }
+                    caught = true;
                 }
                 s.left += st.fuel[i] as u64;
                 let t = st.temp[i];

@@ -8,7 +8,8 @@ use super::{OutputOpts, Scene, SceneError};
 use crate::domain::Domain;
 use crate::field::Wind;
 use crate::fuel::FuelP;
-use crate::input::{Conv, Convert};
+use crate::input::{Constant, Conv, Convert};
+use crate::num::exact;
 use crate::num::Real;
 use crate::obstacle::Shape;
 use crate::particle::emission::Source;
@@ -45,6 +46,9 @@ pub struct Params<N: Real> {
     /// Approximation (off by default): particles read the vortex field interpolated from
     /// a grid of this many nodes per unit length (`field::SampledField`).
     pub field_grid: Option<i64>,
+    /// Every scene value the run converted and every constant it derived, exactly and as
+    /// this format holds it (`--explain`, summary.json).
+    pub constants: Vec<Constant>,
 }
 
 /// The smallest dt each format represents meaningfully: 64 units in the last place (so dt
@@ -59,27 +63,41 @@ pub fn min_dt<N: Real>() -> N {
 
 impl<N: Real> Params<N> {
     pub fn from_scene(sc: &Scene) -> Result<Params<N>, SceneError> {
-        let cv = Conv { file: &sc.file };
+        let cv = Conv::new(&sc.file);
         let dt: N = sc.dt.convert(&cv)?;
         check_dt(sc, dt)?;
-        let vortices = sc.vortices.convert::<N>(&cv)?;
-        let p = ParticleP::of(sc.particles.convert::<N>(&cv)?);
-        let random = vortices.random.map(|c| RandomP {
-            d: BirthConsts::of(&c, dt),
-            c,
-        });
-        let scripted: Vec<ScriptedP<N>> = vortices
+        let v = &sc.vortices;
+        let random = match &v.random {
+            Some(e) => Some(RandomP {
+                c: e.convert(&cv)?,
+                d: BirthConsts::derive(e, &sc.dt, &cv)?,
+            }),
+            None => None,
+        };
+        let scripted = v
             .scripted
-            .into_iter()
-            .map(|c| ScriptedP::of(c, dt))
-            .collect();
-        let obstacles = sc.obstacles.convert::<N>(&cv)?;
+            .iter()
+            .map(|e| ScriptedP::derive(e, &sc.dt, &cv))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pc = &sc.particles;
+        let p = ParticleP::derive(pc, &cv)?;
+        let motion = MotionClock::derive([&sc.dt, &pc.alpha, &pc.beta], sc.substeps, &cv)?;
+        let obstacles = sc
+            .obstacles
+            .iter()
+            .map(|o| Shape::derive(&o.body, &cv))
+            .collect::<Result<Vec<_>, _>>()?;
+        let obstacle_paths = sc
+            .obstacles
+            .iter()
+            .map(|o| o.path.convert(&cv))
+            .collect::<Result<Vec<_>, _>>()?;
         let fuels = sc
             .fuels
             .iter()
-            .map(|r| FuelP::from_region(&sc.file, &r.convert::<N>(&cv)?, dt))
+            .map(|r| FuelP::derive(r, &sc.dt, &cv))
             .collect::<Result<Vec<_>, SceneError>>()?;
-        let output = sc.output.convert::<N>(&cv)?;
+        let output: OutputOpts<N> = sc.output.convert(&cv)?;
         let radius_edges = match &output.radius_edges {
             Some(e) => e.clone(),
             None => default_edges(&random, &scripted, output.radius_bins),
@@ -93,23 +111,48 @@ impl<N: Real> Params<N> {
             wind: sc.wind.convert(&cv)?,
             random,
             scripted,
-            vortex_buoyancy: vortices.self_buoyancy,
-            motion: MotionClock::new(dt, p.c.alpha, p.c.beta, sc.substeps),
+            vortex_buoyancy: v.self_buoyancy,
+            motion,
             p,
             sources: sc.sources.convert(&cv)?,
-            obstacles: obstacles.iter().map(|o| Shape::of(&o.body)).collect(),
-            obstacle_paths: obstacles.into_iter().map(|o| o.path).collect(),
+            obstacles,
+            obstacle_paths,
             fuels,
             radius_edges,
             output,
             tail_cutoff: sc.approx.tail_cutoff,
             field_grid: sc.approx.field_grid,
+            constants: Vec::new(),
         };
         params.check_overlaps(sc)?;
         if sc.approx.kernel_table_bits.is_some() {
             params.set_kernel_table_bits(sc.approx.kernel_table_bits);
         }
+        params.constants = cv.table.into_inner();
         Ok(params)
+    }
+
+    /// The constants (scene values and derived) whose rounding to this format loses more than
+    /// `limit` of their value, relatively: one line each, naming the key(s).
+    pub fn imprecise(&self, limit: f64) -> Vec<String> {
+        self.constants
+            .iter()
+            .filter(|c| c.rel_err() > limit)
+            .map(|c| {
+                let from = match c.keys.is_empty() {
+                    true => String::new(),
+                    false => format!(" (from {})", c.keys.join(", ")),
+                };
+                format!(
+                    "`{}`{from} is {} exactly but {} in {}: relative error {:.1e}",
+                    c.name,
+                    exact::show(&c.exact),
+                    exact::show(&c.value),
+                    N::NAME,
+                    c.rel_err()
+                )
+            })
+            .collect()
     }
 }
 
@@ -165,7 +208,9 @@ impl<N: Real> Params<N> {
                 "substeps > 1 is not supported with fuel regions or moving obstacles".into(),
             );
         }
-        let clock = MotionClock::new(self.dt, self.p.c.alpha, self.p.c.beta, k);
+        let [dt, alpha, beta] = &self.motion.inputs;
+        let cv = Conv::new("");
+        let clock = MotionClock::<N>::derive([dt, alpha, beta], k, &cv).map_err(|e| e.msg)?;
         if clock.dt < min_dt::<N>() {
             return Err(format!(
                 "dt / {k} is below the smallest step {} represents meaningfully",
@@ -181,8 +226,8 @@ impl<N: Real> Params<N> {
     pub fn set_kernel_table_bits(&mut self, bits: Option<u32>) {
         use crate::particle::kernel_table::KernelTables;
         self.p.k.tables = match bits {
-            Some(b) => KernelTables::with_bits(self.p.c.d1, b),
-            None => KernelTables::exact(self.p.c.d1),
+            Some(b) => KernelTables::with_bits(self.p.c.d1, self.p.k.inv_d1_2, b),
+            None => KernelTables::exact(self.p.c.d1, self.p.k.inv_d1_2),
         };
     }
 

@@ -11,16 +11,18 @@
 //!   CDF, and scripted ones at their start step.
 
 use crate::domain::Domain;
-use crate::input::{Check, Conv, Convert, Rect, SceneError, Tab, Val};
+use crate::input::{Check, Conv, Convert, Exact, Rect, SceneError, Tab, Val};
+use crate::num::exact::{self, Q};
 use crate::num::{Decimal, Real};
 use crate::rng::Stream;
 use crate::state::{NewVortex, Phase, Vortices, World};
+use num_traits::{One, Signed, ToPrimitive, Zero};
 
 crate::section! {
     /// `[vortices.random]`: births by eq. (2), growth (3), decay (4) and death.
     pub struct RandomVortices<V> {
-        /// Mean births per unit of simulated time.
-        pub rate: V,
+        /// Mean births per unit of simulated time (enters only `per_step`, exactly).
+        pub rate: Exact,
         pub radius_min: V,
         pub radius_max: V,
         /// The exponent p of n(R) = N R^p, eq. (2).
@@ -29,7 +31,8 @@ crate::section! {
         pub v_max_max: V,
         /// Tc in steps (round(Tc / dt), at least 1).
         pub growth_steps: u64,
-        pub decay_speed: V,
+        /// v_s (enters only `decay_step`, exactly).
+        pub decay_speed: Exact,
         pub death_speed: V,
         /// Where centres are born (default: the domain).
         pub region: Rect<V>,
@@ -41,14 +44,14 @@ impl RandomVortices<Val> {
         let doc = t.doc();
         let growth_time = t.num("growth_time", Check::Positive)?;
         let r = RandomVortices {
-            rate: t.num("rate", Check::range("0", "1000000"))?,
+            rate: Exact(t.num("rate", Check::range("0", "1000000"))?),
             radius_min: t.num("radius_min", Check::Positive)?,
             radius_max: t.num("radius_max", Check::Positive)?,
             size_exponent: t.num_or("size_exponent", "-2", Check::range("-8", "8"))?,
             v_max_min: t.num("v_max_min", Check::Positive)?,
             v_max_max: t.num("v_max_max", Check::Positive)?,
             growth_steps: doc.steps_of(&growth_time, dt, 1)?,
-            decay_speed: t.num("decay_speed", Check::Positive)?,
+            decay_speed: Exact(t.num("decay_speed", Check::Positive)?),
             death_speed: t.num("death_speed", Check::Positive)?,
             region: match t.table("region")? {
                 Some(rg) => rg.rect()?,
@@ -75,7 +78,7 @@ pub enum VortexMode<V> {
     Life {
         v_max: V,
         growth_steps: u64,
-        decay_speed: V,
+        decay_speed: Exact,
         death_speed: V,
     },
 }
@@ -95,7 +98,7 @@ impl Convert for VortexMode<Val> {
             } => VortexMode::Life {
                 v_max: v_max.convert(cv)?,
                 growth_steps: *growth_steps,
-                decay_speed: decay_speed.convert(cv)?,
+                decay_speed: decay_speed.clone(),
                 death_speed: death_speed.convert(cv)?,
             },
         })
@@ -129,7 +132,7 @@ impl ScriptedVortex<Val> {
             (false, true) => VortexMode::Life {
                 v_max: t.num("v_max", Check::Positive)?,
                 growth_steps: doc.steps_of(&t.num("growth_time", Check::Positive)?, dt, 1)?,
-                decay_speed: t.num("decay_speed", Check::Positive)?,
+                decay_speed: Exact(t.num("decay_speed", Check::Positive)?),
                 death_speed: t.num("death_speed", Check::Positive)?,
             },
             _ => {
@@ -175,23 +178,58 @@ pub struct BirthConsts<N: Real> {
 }
 
 impl<N: Real> BirthConsts<N> {
-    pub fn of(c: &RandomVortices<N>, dt: N) -> BirthConsts<N> {
-        let q = c.size_exponent.add(N::ONE);
-        let ln_ratio = c.radius_max.div(c.radius_min).ln();
+    /// Each from the scene's exact values, rounded once: rate dt, v_s dt, q = p + 1, 1/q,
+    /// ln(R_max/R_min) and the ratio's power (exact for an integer q, else by the integer
+    /// exp and ln of `qmath`, to about 2^-48).
+    pub fn derive(e: &RandomVortices<Val>, dt: &Val, cv: &Conv) -> Result<Self, SceneError> {
+        let (rate, vs) = (&e.rate.0, &e.decay_speed.0);
+        let (p, rmin, rmax) = (&e.size_exponent, &e.radius_min, &e.radius_max);
+        let q = p.exact() + Q::one();
+        let ratio = rmax.exact() / rmin.exact();
+        let ln_ratio = exact::ln(&ratio).unwrap_or_default();
         // q < 0: ratio_pow = (r_max/r_min)^q in (0, 1];  q > 0: (r_min/r_max)^q.
-        let ratio_pow = if q < N::ZERO {
-            ln_ratio.mul(q).exp()
+        let pow = if q.is_integer() {
+            let n = q.to_integer().to_i32().unwrap_or(0);
+            let base = if q.is_negative() {
+                ratio.clone()
+            } else {
+                ratio.recip()
+            };
+            exact::powi(&base, n)
         } else {
-            ln_ratio.neg().mul(q).exp()
+            exact::exp(&-(q.abs() * &ln_ratio)).unwrap_or_default()
         };
-        BirthConsts {
-            per_step: c.rate.mul(dt),
-            decay_step: c.decay_speed.mul(dt),
-            inv_q: if q.is_zero() { N::ZERO } else { N::ONE.div(q) },
-            q,
-            ratio_pow,
-            ln_ratio,
-        }
+        Ok(BirthConsts {
+            per_step: cv.derive(
+                "per_step",
+                "rate * dt",
+                &[rate, dt],
+                rate.exact() * dt.exact(),
+            )?,
+            decay_step: cv.derive(
+                "decay_step",
+                "decay_speed * dt",
+                &[vs, dt],
+                vs.exact() * dt.exact(),
+            )?,
+            inv_q: match q.is_zero() {
+                true => N::ZERO,
+                false => cv.derive("inv_q", "1 / (size_exponent + 1)", &[p], q.recip())?,
+            },
+            q: cv.derive("q", "size_exponent + 1", &[p], q)?,
+            ratio_pow: cv.derive(
+                "ratio_pow",
+                "(radius_max / radius_min)^-|q|",
+                &[rmax, rmin],
+                pow,
+            )?,
+            ln_ratio: cv.derive(
+                "ln_ratio",
+                "ln(radius_max / radius_min)",
+                &[rmax, rmin],
+                ln_ratio,
+            )?,
+        })
     }
 }
 
@@ -203,12 +241,24 @@ pub struct ScriptedP<N: Real> {
 }
 
 impl<N: Real> ScriptedP<N> {
-    pub fn of(c: ScriptedVortex<N>, dt: N) -> ScriptedP<N> {
-        let decay_step = match &c.mode {
-            VortexMode::Life { decay_speed, .. } => decay_speed.mul(dt),
+    /// The vortex in the run's format with its v_s dt, exact and rounded once.
+    pub fn derive(e: &ScriptedVortex<Val>, dt: &Val, cv: &Conv) -> Result<Self, SceneError> {
+        let decay_step = match &e.mode {
+            VortexMode::Life { decay_speed, .. } => {
+                let vs = &decay_speed.0;
+                cv.derive(
+                    "decay_step",
+                    "decay_speed * dt",
+                    &[vs, dt],
+                    vs.exact() * dt.exact(),
+                )?
+            }
             VortexMode::Fixed { .. } => N::ZERO,
         };
-        ScriptedP { c, decay_step }
+        Ok(ScriptedP {
+            c: e.convert(cv)?,
+            decay_step,
+        })
     }
 }
 
@@ -265,7 +315,13 @@ pub fn sample_radius<N: Real>(r: &RandomP<N>, u: N) -> N {
         let x = d.ratio_pow.add(u.mul(one.sub(d.ratio_pow)));
         r_max.mul(x.ln().mul(d.inv_q).exp())
     };
-    radius.max(r_min).min(r_max)
+    // The inverse CDF's rounding can land a unit beyond the range: brought back, and counted
+    // as a saturation.
+    let inside = radius.max(r_min).min(r_max);
+    if inside != radius {
+        crate::num::sat::hit();
+    }
+    inside
 }
 
 /// How many random births this step: floor(λ) plus one with probability frac(λ).
@@ -284,7 +340,9 @@ pub fn random_births<N: Real>(w: &mut World<N>, r: &RandomP<N>) -> u32 {
         let x = rng.range(region.x_min, region.x_max);
         let y = rng.range(region.y_min, region.y_max);
         let radius = sample_radius(r, rng.unit());
-        let v_max = rng.range(c.v_max_min, c.v_max_max).max(c.v_max_min);
+        // lo + (hi - lo) u with u >= 0: never below lo (a saturation of the difference is
+        // counted by `sub`).
+        let v_max = rng.range(c.v_max_min, c.v_max_max);
         let sign = rng.sign();
         let id = w.next_vortex_id;
         w.next_vortex_id += 1;
