@@ -12,20 +12,7 @@ const GOLDEN_STEPS: u64 = 120;
 const GOLDEN_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/golden/hashes.txt");
 
 fn scenes() -> Vec<String> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments");
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.ok()?.path();
-            // accuracy.toml and scaling.toml are the studies' ladders, not scenes.
-            (p.extension()? == "toml"
-                && p.file_stem()? != "accuracy"
-                && p.file_stem()? != "scaling")
-                .then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
-        })
-        .collect();
-    names.sort();
-    names
+    experiment_names()
 }
 
 /// The speed scene grows to 10^5 particles: its golden hash is taken early (about 3*10^4),

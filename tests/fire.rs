@@ -33,10 +33,13 @@ fn isolated_cell<N: Real>() {
                             // σ = C_s/(c_v L²) and η = h dt/(c_v L) as the format holds them.
     let (sigma, eta) = (p.sigma.to_f64(), p.eta.to_f64());
     assert!((sigma - 0.002 / (2.0 * 0.01)).abs() < 1e-4 && (eta - 0.01 * 0.02 / 0.2).abs() < 1e-4);
+    // The loss of a cell with four exposed sides is (4 η) T, 4 η exact and rounded once.
+    let eta4 = p.eta_sides[4].to_f64();
+    assert!((eta4 - 4.0 * 0.01 * 0.02 / 0.2).abs() <= N::EPS.to_f64());
     let mut t = 0.1;
     for k in 0..200 {
         heat::update(p, &mut s, &[q], &mut acc);
-        t = t + sigma * q.to_f64() - 4.0 * eta * t;
+        t = t + sigma * q.to_f64() - eta4 * t;
         let got = s.temp[0].to_f64();
         assert!(
             (got - t).abs() <= (k + 2) as f64 * 2.0 * N::EPS.to_f64() + 1e-9,

@@ -17,16 +17,7 @@ fn vector_kernels_change_no_bit() {
         println!("skipped: no AVX-512 on this machine, only the scalar path exists");
         return;
     }
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments");
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.ok()?.path();
-            let stem = p.file_stem()?.to_string_lossy().into_owned();
-            (p.extension()? == "toml" && stem != "accuracy" && stem != "scaling").then_some(stem)
-        })
-        .collect();
-    names.sort();
+    let names = experiment_names();
     assert!(names.len() >= 10, "{names:?}");
     for name in &names {
         for numeric in [Numeric::I16F16, Numeric::I24F8] {

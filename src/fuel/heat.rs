@@ -4,7 +4,8 @@
 //! `T_i += σ Σ_hits T_p - η (4 - N_c) T_i + Σ_k κ (T_k - T_i)`
 //!
 //! with σ = C_s/(c_v L²), η = h dt/(c_v L), κ = λ dt/(c_v L²) (eq. (14) divided through by
-//! c_v L²; every cell has the same capacity). Every term reads T(t). The conduction flux of
+//! c_v L²; every cell has the same capacity). Every term reads T(t). The loss of a cell with
+//! k exposed sides is one product, (k η) T, with k η exact and rounded once. The conduction flux of
 //! each edge is rounded once and added to one cell and taken from the other, and the sums
 //! are exact (wide accumulators), so with h = 0 and no hits the region's total heat is
 //! conserved exactly.
@@ -23,9 +24,9 @@ pub fn update<N: Real>(p: &FuelP<N>, s: &mut FuelState<N>, hits: &[N], acc: &mut
             continue;
         }
         let t = s.temp[i];
-        let exposed = 4 - p.neighbours_active(s, i) as i64;
+        let exposed = 4 - p.neighbours_active(s, i) as usize;
         let gain = p.sigma.mul(hits[i]);
-        let loss = p.eta.mul(t).mul_ratio(exposed, 1);
+        let loss = p.eta_sides[exposed].mul(t);
         acc[i] = N::acc_add(N::acc_add(acc[i], gain), loss.neg());
         // Each edge once: to the +x and +y neighbours.
         for dir in [1, 3] {

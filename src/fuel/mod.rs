@@ -58,6 +58,9 @@ pub struct FuelP<N: Real> {
     pub sigma: N,
     /// h dt / (c_v L_o): the loss to the air per exposed side and unit of temperature.
     pub eta: N,
+    /// k η for k = 0..=4 exposed sides, each exact and rounded once (so a cell's loss is one
+    /// rounding, not four).
+    pub eta_sides: [N; 5],
     pub t_ign: N,
     pub emit: u32,
     pub t0: N,
@@ -175,8 +178,9 @@ impl<N: Real> FuelP<N> {
                 "eta",
                 "h dt / (c_v cell)",
                 &[&e.h.0, &e.c_v.0, &e.cell, dt],
-                k.eta,
+                k.eta.clone(),
             )?,
+            eta_sides: eta_sides(e, dt, &k.eta, cv)?,
             t_ign: r.ignition,
             emit: r.emit,
             t0: r.t0,
@@ -235,6 +239,27 @@ fn graph<N: Real>(r: &FuelRegion<N>) -> (Vec<u32>, Vec<[u32; 4]>) {
         })
         .collect();
     (lookup, nbr)
+}
+
+/// k η for k = 0..=4 exposed sides, each exact and rounded once.
+fn eta_sides<N: Real>(
+    e: &FuelRegion<Val>,
+    dt: &Val,
+    eta: &Q,
+    cv: &Conv,
+) -> Result<[N; 5], SceneError> {
+    let from = [&e.h.0, &e.c_v.0, &e.cell, dt];
+    let mut out = [N::ZERO; 5];
+    for (k, o) in out.iter_mut().enumerate().skip(1) {
+        let name = format!("eta_{k}_sides");
+        *o = cv.derive(
+            &name,
+            "sides h dt / (c_v cell)",
+            &from,
+            eta * Q::from_integer(BigInt::from(k)),
+        )?;
+    }
+    Ok(out)
 }
 
 /// Eq. (14)'s constants, exactly: κ = λ dt / (c_v L²), η = h dt / (c_v L), σ = C_s / (c_v L²).

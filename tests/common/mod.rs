@@ -48,3 +48,19 @@ pub fn experiment_scene(name: &str) -> Scene {
     let path = format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     scene::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// The scenes of experiments/ (not the studies' ladder files, accuracy.toml and
+/// scaling.toml), sorted.
+pub fn experiment_names() -> Vec<String> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let stem = p.file_stem()?.to_string_lossy().into_owned();
+            (p.extension()? == "toml" && stem != "accuracy" && stem != "scaling").then_some(stem)
+        })
+        .collect();
+    names.sort();
+    names
+}
