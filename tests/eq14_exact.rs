@@ -13,7 +13,7 @@ use kaen::fuel::{heat, FuelState};
 use kaen::num::{Real, I16F16, I32F32};
 use num_bigint::BigInt;
 use num_rational::BigRational as Q;
-use num_traits::{ToPrimitive, Zero};
+use num_traits::ToPrimitive;
 
 fn dec(s: &str) -> Q {
     let d = kaen::num::Decimal::parse(s).unwrap();
@@ -67,8 +67,8 @@ fn stepped<N: Real>(mask: &str, c_s: &str, h: &str, lambda: &str, hits: bool) {
             })
             .collect();
         t = next;
-        for i in 0..n {
-            let d = (s.temp[i].to_rational() - &t[i]).to_f64().unwrap().abs() / ulp;
+        for (i, (got, want)) in s.temp.iter().zip(&t).enumerate() {
+            let d = (got.to_rational() - want).to_f64().unwrap().abs() / ulp;
             worst = worst.max(d / step as f64);
             assert!(
                 d <= step as f64,
@@ -86,7 +86,6 @@ fn stepped<N: Real>(mask: &str, c_s: &str, h: &str, lambda: &str, hits: bool) {
         "{} {mask} h={h} hits={hits}: at most {worst:.2} ulp per step",
         N::NAME
     );
-    let _ = Q::zero();
 }
 
 fn every_shape<N: Real>() {
