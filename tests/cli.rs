@@ -352,6 +352,36 @@ const BAD: &[(&str, &str, usize, &str, &str)] = &[
         "dt",
         "dt / substeps",
     ),
+    // A positive value, or a derived constant, that the format rounds to 0.
+    (
+        "radius_min = 0.05",
+        "radius_min = 1e-9",
+        10,
+        "vortices.random.radius_min",
+        "rounds to 0 in I16F16",
+    ),
+    ("D = 0.1", "D = 1e-7", 20, "particles.D", "rounds to 0"),
+    (
+        "width = 4.0",
+        "width = 0.000000001",
+        6,
+        "domain.width",
+        "rounds to 0",
+    ),
+    (
+        "trace_vortices = \"all\"",
+        "trace_vortices = \"all\"\n[[obstacle]]\nshape = \"circle\"\nx = 1.0\ny = 1.0\nradius = 1e-9",
+        37,
+        "obstacle[0].radius",
+        "rounds to 0",
+    ),
+    (
+        "rate = 30.0",
+        "rate = 0.0001",
+        9,
+        "vortices.random.rate",
+        "per_step = rate * dt",
+    ),
 ];
 
 #[test]

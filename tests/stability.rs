@@ -46,9 +46,33 @@ fn summary_of(src: &str, tag: &str) -> serde_json::Value {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let per_step = std::fs::read_to_string(dir.join("saturations.csv")).unwrap();
+    let stats = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     let s: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(s["saturations"].as_u64(), Some(r.saturations));
+    // The split by pass adds up to the total, and so do saturations.csv's rows and
+    // stats.csv's column.
+    let by_pass: u64 = s["saturations_by_pass"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(by_pass, r.saturations);
+    assert!(per_step.starts_with("step,pass,saturations\n"));
+    let rows: u64 = per_step
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse::<u64>().unwrap())
+        .sum();
+    assert_eq!(rows, r.saturations);
+    let col: u64 = stats
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(12).unwrap().parse::<u64>().unwrap())
+        .sum();
+    assert_eq!(col, r.saturations);
     s
 }
 
@@ -129,7 +153,15 @@ fn runaway_heating_saturates_and_is_counted() {
     go::<I16F16>(&src);
     go::<I32F32>(&src);
     go::<f64>(&src);
-    assert!(summary_of(&src, "runaway")["saturations"].as_u64().unwrap() > 0);
+    let s = summary_of(&src, "runaway");
+    assert!(s["saturations"].as_u64().unwrap() > 0);
+    // The heat of eq. (8) is what runs away: the motion pass saturates.
+    assert!(
+        s["saturations_by_pass"]["particle-motion"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
 }
 
 #[test]

@@ -126,7 +126,11 @@ pub fn accuracy_study(
     let mut rows = Vec::new();
     let mut points = Vec::new();
     for s in &settings {
-        let o = run_setting(&sc, s, l.steps).map_err(RunError::Scene)?;
+        // The reference's own row is the reference run (its speed-up is 1 by definition).
+        let o = match *s == refs {
+            true => r.clone(),
+            false => run_setting(&sc, s, l.steps).map_err(RunError::Scene)?,
+        };
         let e = compare(&o, &r);
         points.push((s.label(), o.seconds_per_step * 1e3, e.position_rms));
         rows.push(row(s, &sc, &o, &r, &e));
