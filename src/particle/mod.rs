@@ -26,8 +26,10 @@ crate::section! {
         pub d: V,
         /// H of eq. (10): the rising force per unit of temperature.
         pub h: V,
-        /// S of eq. (11): attraction (> 0) or repulsion (< 0).
+        /// S of eq. (11) for flame particles: attraction (> 0, drawn in by the rising air).
         pub s: V,
+        /// S of eq. (11) for smoke particles: repulsion (< 0, smoke spreading); default S.
+        pub smoke_s: V,
         /// D1 of eq. (12): the range of the force kernel (default D).
         pub d1: V,
         pub flame_death_temp: Option<V>,
@@ -49,6 +51,7 @@ impl ParticleConsts<Val> {
                 d: v("D", 0),
                 h: v("H", 0),
                 s: v("S", 0),
+                smoke_s: v("smoke_S", 0),
                 d1: v("D1", 0),
                 flame_death_temp: None,
                 flame_lifetime_steps: None,
@@ -56,6 +59,7 @@ impl ParticleConsts<Val> {
             });
         };
         let d = t.num_or("D", "0", Check::NonNegative)?;
+        let s = t.num_or("S", "0", Check::Any)?;
         let lifetime = t.opt_num("flame_lifetime", Check::Positive)?;
         let c = ParticleConsts {
             alpha: t.num("alpha", Check::range("0", "16"))?,
@@ -69,7 +73,14 @@ impl ParticleConsts<Val> {
             },
             d,
             h: t.num_or("H", "0", Check::Any)?,
-            s: t.num_or("S", "0", Check::Any)?,
+            smoke_s: match t.opt_num("smoke_S", Check::Any)? {
+                Some(v) => v,
+                None => Val {
+                    key: t.key("smoke_S"),
+                    ..s.clone()
+                },
+            },
+            s,
             flame_death_temp: t.opt_num("flame_death_temp", Check::NonNegative)?,
             smoke_temp: t.opt_num("smoke_temp", Check::NonNegative)?,
             flame_lifetime_steps: match lifetime {
@@ -88,9 +99,14 @@ impl ParticleConsts<Val> {
             let msg = "beta is not zero, so D (the range of eq. (9)) must be greater than zero";
             return Err(doc.err_loc(self.beta.loc, &t.key("D"), msg));
         }
-        if !self.s.is_zero() && self.d1.is_zero() {
-            let msg = "S is not zero, so D1 (the range of eq. (12)) must be greater than zero";
-            return Err(doc.err_loc(self.s.loc, &t.key("D1"), msg));
+        for s in [&self.s, &self.smoke_s] {
+            if !s.is_zero() && self.d1.is_zero() {
+                let msg = format!(
+                    "{} is not zero, so D1 (the range of eq. (12)) must be greater than zero",
+                    s.key
+                );
+                return Err(doc.err_loc(s.loc, &t.key("D1"), msg));
+            }
         }
         Ok(())
     }

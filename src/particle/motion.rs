@@ -12,7 +12,7 @@ use crate::clock::MotionClock;
 use crate::num::{sat, Real};
 use crate::particle::interaction::Sums;
 use crate::particle::ParticleP;
-use crate::state::Particles;
+use crate::state::{Kind, Particles};
 use rayon::prelude::*;
 
 /// What the step's earlier passes computed for each particle.
@@ -44,22 +44,28 @@ pub fn advance<N: Real>(
             .zip(ps.vy.par_chunks_mut(CHUNK))
             .zip(ps.temp.par_chunks_mut(CHUNK))
             .zip(ps.age.par_chunks_mut(CHUNK))
+            .zip(ps.kind.par_chunks(CHUNK))
             .enumerate();
-    sat::par_for_each(chunks, |(c, (((((x, y), vx), vy), temp), age_col))| {
-        let cols = Columns {
-            x,
-            y,
-            vx,
-            vy,
-            temp,
-            age: age_col,
-        };
-        advance_chunk(cols, c * CHUNK, k, clock, inp, age)
-    });
+    sat::par_for_each(
+        chunks,
+        |(c, ((((((x, y), vx), vy), temp), age_col), kind))| {
+            let cols = Columns {
+                kind,
+                x,
+                y,
+                vx,
+                vy,
+                temp,
+                age: age_col,
+            };
+            advance_chunk(cols, c * CHUNK, k, clock, inp, age)
+        },
+    );
 }
 
 /// One chunk's columns, from particle `base` on.
 struct Columns<'a, N> {
+    kind: &'a [Kind],
     x: &'a mut [N],
     y: &'a mut [N],
     vx: &'a mut [N],
@@ -92,8 +98,13 @@ fn advance_chunk<N: Real>(
         let mut ay = k.c.h.mul(t);
         let mut ax = N::ZERO;
         if let (true, Some(s)) = (inp.force, inp.sums) {
-            ax = k.c.s.mul(s.fx[i]);
-            ay = ay.add(k.c.s.mul(s.fy[i]));
+            // Flames are drawn together, smoke spreads: each kind has its own S.
+            let sk = match ps.kind[o] {
+                Kind::Flame => k.c.s,
+                Kind::Smoke => k.c.smoke_s,
+            };
+            ax = sk.mul(s.fx[i]);
+            ay = ay.add(sk.mul(s.fy[i]));
         }
         ux = ux.add(ax.mul(force_dt));
         uy = uy.add(ay.mul(force_dt));

@@ -8,7 +8,7 @@ use crate::scene::Kind;
 use crate::state::World;
 use crate::step::StepReport;
 
-pub const STATS_HEADER: [&str; 22] = [
+pub const STATS_HEADER: [&str; 29] = [
     "step",
     "time",
     "vortices",
@@ -30,6 +30,13 @@ pub const STATS_HEADER: [&str; 22] = [
     "fuel_temp_mean",
     "fuel_temp_max",
     "fuel_front",
+    "left_top_flame",
+    "left_top_smoke",
+    "left_edge",
+    "died_cold",
+    "died_old",
+    "trapped",
+    "became_smoke",
     "hash",
 ];
 
@@ -173,6 +180,13 @@ impl StatsRow {
             fmt(self.fuel.temp_mean),
             fmt(self.fuel.temp_max),
             fmt(self.fuel.front),
+            r.deaths.top_flame.to_string(),
+            r.deaths.top_smoke.to_string(),
+            r.deaths.edge.to_string(),
+            r.deaths.cold.to_string(),
+            r.deaths.old.to_string(),
+            r.trapped.to_string(),
+            r.became_smoke.to_string(),
             hex(self.hash),
         ]
     }

@@ -26,7 +26,14 @@ pub struct Tally {
     pub vortex_births: u32,
     pub vortex_deaths: u32,
     pub particle_births: u32,
+    /// Every particle removed: the sum of the causes below.
     pub particle_deaths: u32,
+    /// Removed by the death pass, by cause.
+    pub deaths: crate::particle::death::Deaths,
+    /// Pushed into a solid with no way out (collisions).
+    pub trapped: u32,
+    /// Flames turned to smoke (rule (3)').
+    pub became_smoke: u32,
     pub saturations: u64,
 }
 
@@ -63,6 +70,13 @@ impl std::ops::AddAssign for Tally {
         self.vortex_deaths += o.vortex_deaths;
         self.particle_births += o.particle_births;
         self.particle_deaths += o.particle_deaths;
+        self.deaths.top_flame += o.deaths.top_flame;
+        self.deaths.top_smoke += o.deaths.top_smoke;
+        self.deaths.edge += o.deaths.edge;
+        self.deaths.cold += o.deaths.cold;
+        self.deaths.old += o.deaths.old;
+        self.trapped += o.trapped;
+        self.became_smoke += o.became_smoke;
         self.saturations += o.saturations;
     }
 }

@@ -188,7 +188,10 @@ pub(super) fn collisions<N: Real>(e: &mut Engine<N>) -> Tally {
     if trapped > 0 {
         ps.retain(&sc.keep);
     }
-    Tally::particle_deaths(trapped)
+    Tally {
+        trapped,
+        ..Tally::particle_deaths(trapped)
+    }
 }
 
 pub(super) fn fuel_heat<N: Real>(e: &mut Engine<N>) -> Tally {
@@ -203,19 +206,27 @@ pub(super) fn fuel_heat<N: Real>(e: &mut Engine<N>) -> Tally {
 }
 
 pub(super) fn smoke<N: Real>(e: &mut Engine<N>) -> Tally {
+    let mut became_smoke = 0;
     if let Some(t) = e.params.p.c.smoke_temp {
         let ps = &mut e.world.particles;
         for i in 0..ps.len() {
             if ps.kind[i] == Kind::Flame && ps.temp[i] < t {
                 ps.kind[i] = Kind::Smoke;
+                became_smoke += 1;
             }
         }
     }
-    Tally::default()
+    Tally {
+        became_smoke,
+        ..Tally::default()
+    }
 }
 
 pub(super) fn deaths<N: Real>(e: &mut Engine<N>) -> Tally {
     let (p, keep) = (&e.params, &mut e.scratch.keep);
-    let dead = death::remove_dead(&mut e.world.particles, &p.p.c, &p.domain, keep);
-    Tally::particle_deaths(dead)
+    let deaths = death::remove_dead(&mut e.world.particles, &p.p.c, &p.domain, keep);
+    Tally {
+        deaths,
+        ..Tally::particle_deaths(deaths.total())
+    }
 }

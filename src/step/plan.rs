@@ -76,7 +76,7 @@ impl Facts {
             particles,
             wind,
             heat,
-            force: particles && !p.p.c.s.is_zero(),
+            force: particles && !(p.p.c.s.is_zero() && p.p.c.smoke_s.is_zero()),
             vortex_buoyancy: vortices && heat && p.vortex_buoyancy && !p.p.c.h.is_zero(),
             solids: !p.obstacles.is_empty() || !p.fuels.is_empty(),
             moving_bodies: p.obstacle_paths.iter().any(|k| !k.is_empty())
