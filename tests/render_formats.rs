@@ -76,3 +76,26 @@ fn frames_of_i16f16_and_f64_agree() {
     println!("campfire, step 20: PSNR I16F16 against f64 {p:.1} dB");
     assert!(p > 30.0, "{p} dB");
 }
+
+/// Pixels at the flame's brightest colours (the top of the flame ramp) in the lower third
+/// of a frame.
+fn white_at_base(f: &Frame) -> usize {
+    let (w, h) = (f.width as usize, f.height as usize);
+    (2 * h / 3..h)
+        .flat_map(|y| (0..w).map(move |x| (y * w + x) * 3))
+        .filter(|&k| f.rgb[k] >= 250 && f.rgb[k + 1] >= 235 && f.rgb[k + 2] >= 140)
+        .count()
+}
+
+/// The campfire at step 300: as many white pixels at the flame's base in I16F16 as in
+/// I32F32, within a few per cent (before the renderer had its own integers, I16F16 had none).
+#[test]
+fn white_flame_base_in_i16f16_as_in_i32f32() {
+    let (a, _) = frame::<kaen::num::I16F16>("campfire", 300).unwrap();
+    let (b, _) = frame::<kaen::num::I32F32>("campfire", 300).unwrap();
+    let (wa, wb) = (white_at_base(&a), white_at_base(&b));
+    println!("campfire, step 300: white pixels at the base: I16F16 {wa}, I32F32 {wb}");
+    assert!(wb > 500, "the flame's base must be white in I32F32: {wb}");
+    let rel = (wa as f64 - wb as f64).abs() / wb as f64;
+    assert!(rel < 0.05, "I16F16 {wa} against I32F32 {wb}");
+}
