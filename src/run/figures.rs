@@ -1,12 +1,13 @@
 //! The run's figures: counts and temperatures over time, births per radius against eq. (2),
 //! the temperature histogram, and traced vortices and particles against their closed forms.
 
-use super::plots::draw_fuel_map;
-use super::plots::{draw, draw_snapshot, Bars, Chart, Series as Line, Snapshot};
+use super::plot::domain::{circle, Cell};
+use super::plot::{
+    self, chart::Axis, Bars, CellFill, Chart, DomainView, Figure, Panel, Series as Line,
+};
 use super::radius_law;
 use super::stats::StatsRow;
 use super::traces::Traces;
-use crate::fuel::CellState;
 use crate::num::Real;
 use crate::obstacle::Shape;
 use crate::scene::params::Params;
@@ -36,8 +37,8 @@ pub struct Series {
     pub fuel_maps: Vec<(u64, FuelMap)>,
 }
 
-/// Cells as (x, y, side, temperature, state) in world coordinates.
-pub type FuelMap = Vec<(f64, f64, f64, f64, CellState)>;
+/// Fuel cells in world coordinates.
+pub type FuelMap = Vec<Cell>;
 
 pub fn fuel_map<N: Real>(w: &World<N>, p: &Params<N>) -> FuelMap {
     let mut m = Vec::new();
@@ -46,13 +47,13 @@ pub fn fuel_map<N: Real>(w: &World<N>, p: &Params<N>) -> FuelMap {
         for i in 0..f.cells.len() {
             let (x, y) = f.centre_world(&pose, i);
             let st = &w.fuels[r];
-            m.push((
-                x.to_f64(),
-                y.to_f64(),
-                f.l.to_f64(),
-                st.temp[i].to_f64(),
-                st.state(f, i),
-            ));
+            m.push(Cell {
+                x: x.to_f64(),
+                y: y.to_f64(),
+                side: f.l.to_f64(),
+                temp: st.temp[i].to_f64(),
+                state: st.state(f, i),
+            });
         }
     }
     m
@@ -88,6 +89,17 @@ pub struct RunData<'a, N: Real> {
     pub traces: &'a Traces,
 }
 
+/// Pixels of one chart.
+const CHART: (u32, u32) = (900, 560);
+
+/// Writes a one-panel figure as `dir/file` (PNG).
+fn save_chart(dir: &Path, file: &str, c: Chart) -> Result<(), String> {
+    plot::save_png(
+        &dir.join(file),
+        &Figure::single(Panel::Chart(Box::new(c)), CHART),
+    )
+}
+
 /// Draws every figure; returns the fitted size exponent if there were random births.
 pub fn draw_all<N: Real>(dir: &Path, d: &RunData<N>) -> Result<Option<f64>, String> {
     let p = &d.eng.params;
@@ -96,120 +108,124 @@ pub fn draw_all<N: Real>(dir: &Path, d: &RunData<N>) -> Result<Option<f64>, Stri
         draw_fuel(dir, p, d.series)?;
     }
     let fitted = match (&p.random, d.series.birth_radii.is_empty()) {
-        (Some(r), false) => draw_radius_births(dir, r, &d.series.birth_radii, d.edges)?,
+        (Some(r), false) => {
+            let (c, fit) = radius_births_chart(r, &d.series.birth_radii, d.edges);
+            save_chart(dir, "radius_births.png", c)?;
+            fit
+        }
         _ => None,
     };
     if !d.temps.is_empty() {
         draw_temperature_hist(dir, d.temps, p.output.temp_bins as usize)?;
     }
-    draw_vortex_traces(dir, p.dt.to_f64(), d.traces)?;
-    draw_final_snapshot(dir, d.eng)?;
+    for (id, v) in &d.traces.vortices {
+        let [speed, radius] = vortex_trace_charts(*id, p.dt.to_f64(), v);
+        save_chart(dir, &format!("vortex_{id}_speed.png"), speed)?;
+        save_chart(dir, &format!("vortex_{id}_radius.png"), radius)?;
+    }
+    let view = snapshot(d.eng);
+    let size = view.fitting_size(760);
+    plot::save_png(
+        &dir.join("snapshot.png"),
+        &Figure::single(Panel::Domain(Box::new(view)), size),
+    )?;
     draw_particle_traces(dir, p.dt.to_f64(), p.p.c.alpha.to_f64(), d.traces)?;
     Ok(fitted)
 }
 
-fn line(name: &'static str, points: Vec<(f64, f64)>) -> Line<'static> {
-    Line {
-        name,
-        points,
-        closed_form: false,
-    }
-}
-
-/// A plot over time of three series.
-fn over_time(
-    dir: &Path,
-    s: &Series,
-    file: &str,
-    title: &str,
-    y_label: &str,
-    ys: [(&'static str, &[f64]); 3],
-) -> Result<(), String> {
-    draw(
-        &dir.join(file),
-        &Chart {
-            title,
-            x_label: "time",
-            y_label,
-            log_x: false,
-            log_y: false,
-            bars: None,
-            series: ys.iter().map(|(n, y)| line(n, zip(&s.time, y))).collect(),
-            note: None,
-        },
-    )
-}
-
-/// counts.png and temperature.png.
+/// counts.png (particles, and vortices on a second axis) and temperature.png.
 fn draw_over_time(dir: &Path, s: &Series) -> Result<(), String> {
-    over_time(
+    save_chart(
         dir,
-        s,
         "counts.png",
-        "Vortices and particles",
-        "count",
-        [
-            ("vortices", &s.vortices),
-            ("flame", &s.flame),
-            ("smoke", &s.smoke),
-        ],
+        Chart {
+            title: "Particles and vortices alive".into(),
+            x_label: "time (s)".into(),
+            y_label: "particles".into(),
+            series: vec![
+                Line::line("flame", zip(&s.time, &s.flame)).color(0),
+                Line::line("smoke", zip(&s.time, &s.smoke)).color(6),
+            ],
+            secondary: Some(Axis {
+                label: "vortices".into(),
+                series: vec![Line::line("vortices", zip(&s.time, &s.vortices)).color(1)],
+            }),
+            ..Chart::default()
+        },
     )?;
-    over_time(
+    save_chart(
         dir,
-        s,
         "temperature.png",
-        "Particle temperature (eq. 8)",
-        "T",
-        [("max", &s.tmax), ("mean", &s.tmean), ("min", &s.tmin)],
+        Chart {
+            title: "Particle temperature (eq. 8)".into(),
+            x_label: "time (s)".into(),
+            y_label: "T (scene units; sources emit T0)".into(),
+            series: vec![
+                Line::line("max", zip(&s.time, &s.tmax)).color(0),
+                Line::line("mean", zip(&s.time, &s.tmean)).color(3),
+                Line::line("min", zip(&s.time, &s.tmin)).color(1),
+            ],
+            ..Chart::default()
+        },
     )
 }
 
 /// fuel_states.png, fuel_front.png and the cell temperature maps.
 fn draw_fuel<N: Real>(dir: &Path, p: &Params<N>, s: &Series) -> Result<(), String> {
-    over_time(
+    save_chart(
         dir,
-        s,
         "fuel_states.png",
-        "Fuel cells by state",
-        "cells",
-        [
-            ("unburnt", &s.fuel_unburnt),
-            ("burning", &s.fuel_burning),
-            ("extinguished", &s.fuel_extinguished),
-        ],
+        Chart {
+            title: "Fuel cells by state".into(),
+            x_label: "time (s)".into(),
+            y_label: "cells".into(),
+            series: vec![
+                Line::line("unburnt", zip(&s.time, &s.fuel_unburnt)).color(6),
+                Line::line("burning", zip(&s.time, &s.fuel_burning)).color(3),
+                Line::line("extinguished", zip(&s.time, &s.fuel_extinguished)).color(4),
+            ],
+            ..Chart::default()
+        },
     )?;
-    draw(
-        &dir.join("fuel_front.png"),
-        &Chart {
-            title: "Burning front: largest x of a cell that has caught fire",
-            x_label: "time",
-            y_label: "x",
-            log_x: false,
-            log_y: false,
-            bars: None,
-            series: vec![line("front", zip(&s.time, &s.fuel_front))],
-            note: None,
+    save_chart(
+        dir,
+        "fuel_front.png",
+        Chart {
+            title: "Burning front: largest x of a cell that has caught fire".into(),
+            x_label: "time (s)".into(),
+            y_label: "x (scene units)".into(),
+            series: vec![Line::line("front", zip(&s.time, &s.fuel_front))],
+            ..Chart::default()
         },
     )?;
     for (step, map) in &s.fuel_maps {
-        draw_fuel_map(
-            &dir.join(format!("fuel_temp_{step:05}.png")),
-            &format!("Fuel cell temperature, step {step}"),
+        let max = map.iter().map(|c| c.temp).fold(1e-9, f64::max);
+        let mut v = DomainView::new(
+            format!("Fuel cell temperature, step {step}"),
             p.domain.width.to_f64(),
             p.domain.height.to_f64(),
-            map,
+        );
+        v.cells = map.clone();
+        v.fill = CellFill::Temp { max };
+        v.note = Some(format!(
+            "hottest cell T = {}; grey: burnt out",
+            plot::tick(max)
+        ));
+        let size = v.fitting_size(860);
+        plot::save_png(
+            &dir.join(format!("fuel_temp_{step:05}.png")),
+            &Figure::single(Panel::Domain(Box::new(v)), size),
         )?;
     }
     Ok(())
 }
 
-/// radius_births.png: births per radius against eq. (2); returns the fitted exponent.
-fn draw_radius_births<N: Real>(
-    dir: &Path,
+/// Births per radius against eq. (2), and the fitted exponent.
+pub fn radius_births_chart<N: Real>(
     r: &RandomP<N>,
     radii: &[f64],
     edges: &[N],
-) -> Result<Option<f64>, String> {
+) -> (Chart, Option<f64>) {
     let (a, b) = (r.c.radius_min.to_f64(), r.c.radius_max.to_f64());
     let e: Vec<f64> = edges.iter().map(|e| e.to_f64()).collect();
     let n = radii.len() as f64;
@@ -228,30 +244,24 @@ fn draw_radius_births<N: Real>(
         .collect();
     let fit = radius_law::fit_exponent(radii, a, b);
     let (chi, dof) = radius_law::chi_square(radii, pe, &e);
-    draw(
-        &dir.join("radius_births.png"),
-        &Chart {
-            title: "Birth radii against eq. (2), n(R) = N R^p",
-            x_label: "radius R",
-            y_label: "density of births",
-            log_x: true,
-            log_y: true,
-            bars: Some(Bars {
-                name: format!("{} births", radii.len()),
-                bars,
-            }),
-            series: vec![Line {
-                name: "eq. (2)",
-                points: law,
-                closed_form: true,
-            }],
-            note: Some(format!(
-                "scene exponent p = {pe}; fitted p = {:.3}; chi-square {chi:.1} on {dof} dof",
-                fit.unwrap_or(f64::NAN)
-            )),
-        },
-    )?;
-    Ok(fit)
+    let chart = Chart {
+        title: "Birth radii against eq. (2), n(R) = N R^p".into(),
+        x_label: "radius R (scene units)".into(),
+        y_label: "density of births (per unit of R)".into(),
+        log_x: true,
+        log_y: true,
+        bars: Some(Bars {
+            name: format!("{} births", radii.len()),
+            bars,
+        }),
+        series: vec![Line::closed_form("eq. (2)", law)],
+        note: Some(format!(
+            "scene exponent p = {pe}; fitted p = {:.3}; chi-square {chi:.1} on {dof} dof",
+            fit.unwrap_or(f64::NAN)
+        )),
+        ..Chart::default()
+    };
+    (chart, fit)
 }
 
 /// temperature_hist.png: the particles' temperatures at the last step.
@@ -269,154 +279,134 @@ fn draw_temperature_hist(dir: &Path, temps: &[f64], nb: usize) -> Result<(), Str
         .enumerate()
         .map(|(k, &c)| (lo + k as f64 * width, lo + (k + 1) as f64 * width, c as f64))
         .collect();
-    draw(
-        &dir.join("temperature_hist.png"),
-        &Chart {
-            title: "Particle temperatures at the last step",
-            x_label: "T",
-            y_label: "particles",
-            log_x: false,
-            log_y: false,
+    save_chart(
+        dir,
+        "temperature_hist.png",
+        Chart {
+            title: "Particle temperatures at the last step".into(),
+            x_label: "T (scene units)".into(),
+            y_label: "particles".into(),
             bars: Some(Bars {
                 name: format!("{} particles", temps.len()),
                 bars,
             }),
-            series: vec![],
-            note: None,
+            ..Chart::default()
         },
     )
 }
 
-/// vortex_<id>_speed.png and _radius.png against eqs. (3)-(4).
-fn draw_vortex_traces(dir: &Path, dt: f64, traces: &Traces) -> Result<(), String> {
-    for (id, v) in &traces.vortices {
-        let t: Vec<f64> = v.points.iter().map(|q| q.0 as f64 * dt).collect();
-        // Closed forms of eqs. (3)-(4) from the vortex's birth constants.
-        let closed = |step: u64| -> (f64, f64) {
-            let k = (step - v.born_step) as f64;
-            let n = v.growth_steps.max(1) as f64;
-            if v.fixed {
-                (v.v_max, v.r0)
-            } else if k <= n {
-                (v.v_max * k / n, v.r0)
-            } else {
-                let r = v.r0 + (k - n) * v.decay_step;
-                (v.v_max * v.r0 / r, r)
-            }
-        };
-        let cv: Vec<(f64, f64)> = v
-            .points
-            .iter()
-            .map(|q| (q.0 as f64 * dt, closed(q.0).0))
-            .collect();
-        let cr: Vec<(f64, f64)> = v
-            .points
-            .iter()
-            .map(|q| (q.0 as f64 * dt, closed(q.0).1))
-            .collect();
-        let vr: Vec<f64> = v.points.iter().map(|q| q.1).collect();
-        let rr: Vec<f64> = v.points.iter().map(|q| q.2).collect();
-        for (file, title, ylab, sim, cf, cname) in [
-            (
-                format!("vortex_{id}_speed.png"),
-                format!("Vortex {id}: speed on the radius"),
-                "v_R",
-                zip(&t, &vr),
-                cv,
-                "eqs. (3)-(4)",
-            ),
-            (
-                format!("vortex_{id}_radius.png"),
-                format!("Vortex {id}: radius"),
-                "R",
-                zip(&t, &rr),
-                cr,
-                "eq. (4)",
-            ),
-        ] {
-            draw(
-                &dir.join(file),
-                &Chart {
-                    title: &title,
-                    x_label: "time",
-                    y_label: ylab,
-                    log_x: false,
-                    log_y: false,
-                    bars: None,
-                    series: vec![
-                        line("simulated", sim),
-                        Line {
-                            name: cname,
-                            points: cf,
-                            closed_form: true,
-                        },
-                    ],
-                    note: None,
-                },
-            )?;
-        }
+/// Eqs. (3)-(4) from a traced vortex's birth constants: (v_R, R) at `step`.
+fn vortex_closed_form(v: &super::traces::VortexTrace, step: u64) -> (f64, f64) {
+    let k = (step - v.born_step) as f64;
+    let n = v.growth_steps.max(1) as f64;
+    if v.fixed {
+        (v.v_max, v.r0)
+    } else if k <= n {
+        (v.v_max * k / n, v.r0)
+    } else {
+        let r = v.r0 + (k - n) * v.decay_step;
+        (v.v_max * v.r0 / r, r)
     }
-    Ok(())
 }
 
-/// snapshot.png: particles, vortices as circles of their radius, obstacles, fuel cells.
-fn draw_final_snapshot<N: Real>(dir: &Path, eng: &Engine<N>) -> Result<(), String> {
+/// A traced vortex's v_R(t) and R(t) against eqs. (3)-(4), residuals below.
+pub fn vortex_trace_charts(id: u64, dt: f64, v: &super::traces::VortexTrace) -> [Chart; 2] {
+    let t: Vec<f64> = v.points.iter().map(|q| q.0 as f64 * dt).collect();
+    let closed: Vec<(f64, f64)> = v
+        .points
+        .iter()
+        .map(|q| vortex_closed_form(v, q.0))
+        .collect();
+    let sim_v: Vec<f64> = v.points.iter().map(|q| q.1).collect();
+    let sim_r: Vec<f64> = v.points.iter().map(|q| q.2).collect();
+    let cf_v: Vec<f64> = closed.iter().map(|c| c.0).collect();
+    let cf_r: Vec<f64> = closed.iter().map(|c| c.1).collect();
+    let one = |title: String, ylab: &str, sim: &[f64], cf: &[f64], eq: &str| {
+        let (max, rms) = plot::chart::deviation(sim, cf);
+        let res: Vec<f64> = sim.iter().zip(cf).map(|(a, b)| a - b).collect();
+        Chart {
+            title,
+            x_label: "time (s)".into(),
+            y_label: ylab.into(),
+            series: vec![
+                Line::line("engine", zip(&t, sim)),
+                Line::closed_form(eq, zip(&t, cf)),
+            ],
+            residual: Some(Axis {
+                label: "engine - closed form".into(),
+                series: vec![Line::line("", zip(&t, &res)).color(3)],
+            }),
+            note: Some(format!("deviation from {eq}: max {max:.2e}, RMS {rms:.2e}")),
+            ..Chart::default()
+        }
+    };
+    [
+        one(
+            format!("Vortex {id}: speed on its radius, v_R(t)"),
+            "v_R (units/s)",
+            &sim_v,
+            &cf_v,
+            "eqs. (3)-(4)",
+        ),
+        one(
+            format!("Vortex {id}: radius R(t)"),
+            "R (scene units)",
+            &sim_r,
+            &cf_r,
+            "eq. (4)",
+        ),
+    ]
+}
+
+/// Obstacle outlines as closed polylines.
+pub fn outlines<N: Real>(shapes: &[Shape<N>]) -> Vec<Vec<(f64, f64)>> {
+    shapes
+        .iter()
+        .map(|o| match *o {
+            Shape::Box { x0, y0, x1, y1 } => {
+                let (a, b, c, d) = (x0.to_f64(), y0.to_f64(), x1.to_f64(), y1.to_f64());
+                vec![(a, b), (c, b), (c, d), (a, d), (a, b)]
+            }
+            Shape::Circle { x, y, r, .. } => circle(x.to_f64(), y.to_f64(), r.to_f64(), 64),
+        })
+        .collect()
+}
+
+/// The state as a picture: particles, vortices as circles of radius R, obstacles, fuel.
+pub fn snapshot<N: Real>(eng: &Engine<N>) -> DomainView {
     let p = &eng.params;
     let w = &eng.world;
-    let snap = Snapshot {
-        width: p.domain.width.to_f64(),
-        height: p.domain.height.to_f64(),
-        particles: (0..w.particles.len())
-            .map(|i| {
-                (
-                    w.particles.x[i].to_f64(),
-                    w.particles.y[i].to_f64(),
-                    w.particles.kind[i] == Kind::Smoke,
-                )
-            })
-            .collect(),
-        vortices: (0..w.vortices.len())
-            .map(|i| {
-                let v = &w.vortices;
-                (
-                    v.x[i].to_f64(),
-                    v.y[i].to_f64(),
-                    v.radius[i].to_f64(),
-                    v.sign[i],
-                )
-            })
-            .collect(),
-        outlines: eng
-            .obstacles_at(w.step)
-            .iter()
-            .map(|o| match *o {
-                Shape::Box { x0, y0, x1, y1 } => {
-                    let (a, b, c, d) = (x0.to_f64(), y0.to_f64(), x1.to_f64(), y1.to_f64());
-                    vec![(a, b), (c, b), (c, d), (a, d), (a, b)]
-                }
-                Shape::Circle { x, y, r, .. } => {
-                    let (x, y, r) = (x.to_f64(), y.to_f64(), r.to_f64());
-                    (0..=64)
-                        .map(|k| {
-                            let a = k as f64 / 64.0 * std::f64::consts::TAU;
-                            (x + r * a.cos(), y + r * a.sin())
-                        })
-                        .collect()
-                }
-            })
-            .collect(),
-        cells: fuel_map(w, p),
-    };
-    draw_snapshot(
-        &dir.join("snapshot.png"),
-        &format!(
-            "{}: step {} (particles, vortices as circles of radius R)",
+    let mut v = DomainView::new(
+        format!(
+            "{}: step {} (vortices as circles of radius R)",
             p.name, w.step
         ),
-        &snap,
-    )?;
-
-    Ok(())
+        p.domain.width.to_f64(),
+        p.domain.height.to_f64(),
+    );
+    v.particles = (0..w.particles.len())
+        .map(|i| {
+            (
+                w.particles.x[i].to_f64(),
+                w.particles.y[i].to_f64(),
+                w.particles.kind[i] == Kind::Smoke,
+            )
+        })
+        .collect();
+    let vs = &w.vortices;
+    v.vortices = (0..vs.len())
+        .map(|i| {
+            (
+                vs.x[i].to_f64(),
+                vs.y[i].to_f64(),
+                vs.radius[i].to_f64(),
+                vs.sign[i],
+            )
+        })
+        .collect();
+    v.outlines = outlines(&eng.obstacles_at(w.step));
+    v.cells = fuel_map(w, p);
+    v
 }
 
 /// particle_<id>.png: a traced particle's temperature against T0 α^n.
@@ -435,24 +425,18 @@ fn draw_particle_traces(dir: &Path, dt: f64, alpha: f64, traces: &Traces) -> Res
             .iter()
             .map(|q| (q.0 as f64 * dt, t0 * alpha.powi(q.0 as i32)))
             .collect();
-        draw(
-            &dir.join(format!("particle_{id}.png")),
-            &Chart {
-                title: &format!("Particle {id} ({}): temperature", tr.kind.name()),
-                x_label: "age (time)",
-                y_label: "T",
-                log_x: false,
-                log_y: false,
-                bars: None,
+        save_chart(
+            dir,
+            &format!("particle_{id}.png"),
+            Chart {
+                title: format!("Particle {id} ({}): temperature", tr.kind.name()),
+                x_label: "age (s)".into(),
+                y_label: "T (scene units)".into(),
                 series: vec![
-                    line("simulated", sim),
-                    Line {
-                        name: "isolated: T0 alpha^n",
-                        points: cf,
-                        closed_form: true,
-                    },
+                    Line::line("engine", sim),
+                    Line::closed_form("isolated: T0 alpha^n", cf),
                 ],
-                note: None,
+                ..Chart::default()
             },
         )?;
     }

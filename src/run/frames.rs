@@ -1,7 +1,7 @@
 //! Frames of a run: `frames/NNNNN.png` every `render.every` steps and `animation.gif`,
 //! each frame's hash for `summary.json`. Only built when the scene has `[render]`.
 
-use super::plots::write_png;
+use super::plot::write_png;
 use super::RunError;
 use crate::num::Real;
 use crate::render::composite::{render, render_layers, Frame};

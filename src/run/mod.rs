@@ -2,7 +2,7 @@
 //! out. Everything is written into `<out>.partial-<pid>` and moved into place only when the
 //! run has finished, so a failed run never leaves a half-written output directory.
 
-pub mod plots;
+pub mod plot;
 mod progress;
 pub mod radius_law;
 mod record;
@@ -75,7 +75,7 @@ pub fn hash_only(scene: &Scene) -> Result<u64, SceneError> {
 /// the last `exposure` steps' streamlines, and writes the PNG; returns its hash. An existing
 /// `out` is replaced only if it is a PNG kaen wrote, or with `force` (never a folder).
 pub fn render_one(scene: &Scene, step: u64, out: &Path, force: bool) -> Result<u64, RunError> {
-    outdir::check_file(out, force, plots::is_kaen_png)?;
+    outdir::check_file(out, force, plot::is_kaen_png)?;
     crate::with_numeric!(scene.numeric, N => {
         let params = Params::<N>::from_scene(scene).map_err(RunError::Scene)?;
         let opts = scene.render.clone().unwrap_or_else(|| crate::render::RenderOpts::default_for(&scene.domain));
@@ -91,7 +91,7 @@ pub fn render_one(scene: &Scene, step: u64, out: &Path, force: bool) -> Result<u
             std::fs::create_dir_all(dir).map_err(io(dir))?;
         }
         let tmp = out.with_extension(format!("partial-{}", std::process::id()));
-        plots::write_png(&tmp, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
+        plot::write_png(&tmp, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
         std::fs::rename(&tmp, out).map_err(io(out))?;
         Ok(f.hash())
     })
@@ -188,31 +188,20 @@ fn ridge_profile<N: Real>(
     };
     let w = scene.render.as_ref().map(|o| o.w).unwrap_or(512);
     let (sim, tent) = frames::profile(&z, &seg, w);
-    plots::draw(
-        &dir.join("ridge_profile.png"),
-        &plots::Chart {
-            title: "Cross-section of a streamline's ridge (figure 7)",
-            x_label: "distance from the streamline (pixels)",
-            y_label: "ridge height",
-            log_x: false,
-            log_y: false,
-            bars: None,
-            series: vec![
-                plots::Series {
-                    name: "Z-buffer (pixel centres)",
-                    points: sim,
-                    closed_form: false,
-                },
-                plots::Series {
-                    name: "tent ic (1 - d/w)",
-                    points: tent,
-                    closed_form: true,
-                },
-            ],
-            note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
-        },
-    )
-    .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
+    let chart = plot::Chart {
+        title: "Cross-section of a streamline's ridge (figure 7)".into(),
+        x_label: "distance from the streamline (pixels)".into(),
+        y_label: "ridge height (intensity)".into(),
+        series: vec![
+            plot::Series::line("Z-buffer (pixel centres)", sim),
+            plot::Series::closed_form("tent ic (1 - d/w)", tent),
+        ],
+        note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
+        ..plot::Chart::default()
+    };
+    let fig = plot::Figure::single(plot::Panel::Chart(Box::new(chart)), (900, 560));
+    plot::save_png(&dir.join("ridge_profile.png"), &fig)
+        .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
 }
 
 /// The run's figures; the fitted size exponent of eq. (2), if there were births.

@@ -3,7 +3,7 @@
 //! log-log plot `scaling.png`. The state is laid out directly (uniform random particles,
 //! fixed random vortices) so every size is measured at once, with the scene's constants.
 
-use super::plots::{draw, Chart, Series};
+use super::plot::{self, Chart, Figure, Panel, Series};
 use super::RunError;
 use crate::num::Real;
 use crate::rng::Stream;
@@ -196,75 +196,64 @@ fn write_outputs(dir: &Path, points: &[Point], np: usize) -> Result<(), RunError
         }
     }
     w.flush().map_err(|e| io(&e))?;
-    let series_of = |pts: &[Point], x: fn(&Point) -> f64, pass: Option<Pass>| -> Vec<(f64, f64)> {
+    let (by_n, by_v) = points.split_at(np);
+    let fig = Figure {
+        title: "Time per step: against particles at fixed density, and against vortices".into(),
+        panels: vec![
+            Panel::Chart(Box::new(scaling_chart(
+                "particles",
+                by_n,
+                |p| p.particles as f64,
+                &[Pass::Neighbours, Pass::ParticleField],
+            ))),
+            Panel::Chart(Box::new(scaling_chart(
+                "vortices",
+                by_v,
+                |p| p.vortices as f64,
+                &[],
+            ))),
+        ],
+        cols: 2,
+        panel_size: (760, 560),
+    };
+    plot::save_png(&dir.join("scaling.png"), &fig).map_err(RunError::Io)
+}
+
+/// Seconds per step (the whole step and `passes`) against `x`, with a slope-1 line through
+/// the first point.
+fn scaling_chart(what: &str, pts: &[Point], x: fn(&Point) -> f64, passes: &[Pass]) -> Chart {
+    let of = |pass: Option<Pass>| -> Vec<(f64, f64)> {
         pts.iter()
             .map(|p| {
-                (
-                    x(p),
-                    match pass {
-                        None => p.total,
-                        Some(q) => p
-                            .passes
-                            .iter()
-                            .find(|(r, _)| *r == q)
-                            .map(|(_, s)| *s)
-                            .unwrap_or(0.0),
-                    },
-                )
+                let s = match pass {
+                    None => p.total,
+                    Some(q) => p
+                        .passes
+                        .iter()
+                        .find(|(r, _)| *r == q)
+                        .map_or(0.0, |(_, s)| *s),
+                };
+                (x(p), s)
             })
             .collect()
     };
-    let (by_n, by_v) = points.split_at(np);
-    draw(
-        &dir.join("scaling.png"),
-        &Chart {
-            title: "Time per step against particles (fixed density) and vortices",
-            x_label: "particles, or vortices x 1000",
-            y_label: "seconds per step",
-            log_x: true,
-            log_y: true,
-            bars: None,
-            series: vec![
-                Series {
-                    name: "step vs particles",
-                    points: series_of(by_n, |p| p.particles as f64, None),
-                    closed_form: false,
-                },
-                Series {
-                    name: "neighbours vs particles",
-                    points: series_of(by_n, |p| p.particles as f64, Some(Pass::Neighbours)),
-                    closed_form: false,
-                },
-                Series {
-                    name: "particle-field vs particles",
-                    points: series_of(by_n, |p| p.particles as f64, Some(Pass::ParticleField)),
-                    closed_form: false,
-                },
-                Series {
-                    name: "step vs vortices (x1000)",
-                    points: series_of(by_v, |p| p.vortices as f64 * 1000.0, None),
-                    closed_form: false,
-                },
-                Series {
-                    name: "slope 1",
-                    points: by_n
-                        .first()
-                        .zip(by_n.last())
-                        .map(|(a, b)| {
-                            vec![
-                                (a.particles as f64, a.total),
-                                (
-                                    b.particles as f64,
-                                    a.total * b.particles as f64 / a.particles.max(1) as f64,
-                                ),
-                            ]
-                        })
-                        .unwrap_or_default(),
-                    closed_form: true,
-                },
-            ],
-            note: None,
-        },
-    )
-    .map_err(RunError::Io)
+    let mut series = vec![Series::line("whole step", of(None))];
+    series.extend(
+        passes
+            .iter()
+            .map(|q| Series::line(format!("pass {}", q.name()), of(Some(*q)))),
+    );
+    if let (Some(a), Some(b)) = (pts.first(), pts.last()) {
+        let line = vec![(x(a), a.total), (x(b), a.total * x(b) / x(a).max(1.0))];
+        series.push(Series::closed_form("slope 1 (linear cost)", line));
+    }
+    Chart {
+        title: format!("against {what}"),
+        x_label: what.into(),
+        y_label: "seconds per step".into(),
+        log_x: true,
+        log_y: true,
+        series,
+        ..Chart::default()
+    }
 }

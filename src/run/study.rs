@@ -1,9 +1,9 @@
 //! `kaen accuracy LADDER`: the accuracy study's runner (see `crate::accuracy`), writing
 //! `accuracy.csv` and the error-versus-time plot `accuracy.png`.
 
-use super::plots::draw_pareto;
+use super::plot::{self, Chart, Figure, Panel, Series};
 use super::{outdir, RunError};
-use crate::accuracy::{compare, ladder, reference, run_setting, Rungs};
+use crate::accuracy::{compare, ladder, reference, run_setting, Rungs, Setting};
 use crate::num::Numeric;
 use crate::scene::{self, SceneError};
 use serde::Deserialize;
@@ -132,7 +132,7 @@ pub fn accuracy_study(
             false => run_setting(&sc, s, l.steps).map_err(RunError::Scene)?,
         };
         let e = compare(&o, &r);
-        points.push((s.label(), o.seconds_per_step * 1e3, e.position_rms));
+        points.push((s.clone(), o.seconds_per_step * 1e3, e.position_rms));
         rows.push(row(s, &sc, &o, &r, &e));
     }
     let title = format!(
@@ -231,7 +231,7 @@ fn write_outputs(
     dir: &Path,
     rows: &[Vec<String>],
     title: &str,
-    points: &[(String, f64, f64)],
+    points: &[(Setting, f64, f64)],
 ) -> Result<(), RunError> {
     let io = |e: &dyn std::fmt::Display| RunError::Io(format!("{}: {e}", dir.display()));
     let mut w = csv::Writer::from_path(dir.join("accuracy.csv")).map_err(|e| io(&e))?;
@@ -240,5 +240,41 @@ fn write_outputs(
         w.write_record(row).map_err(|e| io(&e))?;
     }
     w.flush().map_err(|e| io(&e))?;
-    draw_pareto(&dir.join("accuracy.png"), title, points).map_err(RunError::Io)
+    let fig = Figure::single(Panel::Chart(Box::new(pareto(title, points))), (1100, 680));
+    plot::save_png(&dir.join("accuracy.png"), &fig).map_err(RunError::Io)
+}
+
+/// Error against time per step: a series per format, each point named by what else it
+/// changes; settings with no error (the reference) as vertical marks at their time, since
+/// a log axis has no 0.
+fn pareto(title: &str, points: &[(Setting, f64, f64)]) -> Chart {
+    let mut formats: Vec<&'static str> = Vec::new();
+    let mut c = Chart {
+        title: title.into(),
+        x_label: "time per step (ms)".into(),
+        y_label: "RMS position error (scene units)".into(),
+        log_x: true,
+        log_y: true,
+        ..Chart::default()
+    };
+    for (s, ms, err) in points {
+        let name = s.numeric.name();
+        let k = formats.iter().position(|f| *f == name).unwrap_or_else(|| {
+            formats.push(name);
+            c.series
+                .push(Series::points(name, Vec::new()).color(formats.len() - 1));
+            formats.len() - 1
+        });
+        let rest = match s.label()[name.len()..].trim() {
+            "" => "dt".to_string(),
+            r => r.to_string(),
+        };
+        if *err > 0.0 {
+            c.series[k].points.push((*ms, *err));
+            c.texts.push((*ms, *err, rest, k));
+        } else {
+            c.marks.push((*ms, format!("{} (error 0)", s.label())));
+        }
+    }
+    c
 }
