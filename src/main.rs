@@ -102,6 +102,30 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
+    /// Redraw the paper's figures from the figure scenes (experiments/figNN_*.toml): each as
+    /// PNG and SVG with its deviation from its equation, index.html, index.md and
+    /// deviations.csv.
+    Figures {
+        /// Output directory.
+        #[arg(long, default_value = "runs/figures")]
+        out: PathBuf,
+        /// Only the figures whose name starts with this (fig08, fig08_composite, births).
+        #[arg(long)]
+        only: Option<String>,
+        /// Fewer steps (the test suite's size).
+        #[arg(long)]
+        quick: bool,
+        /// Where the figure scenes are.
+        #[arg(long, default_value = "experiments")]
+        experiments: PathBuf,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+        /// Replace an existing output that kaen did not write (never `/`, the home folder,
+        /// the working directory or a folder above it, or one that holds the input).
+        #[arg(long)]
+        force: bool,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
@@ -198,7 +222,46 @@ fn main() -> ExitCode {
             force,
         } => accuracy(&ladder, out, threads, force),
         Cmd::Scaling { ladder, out, force } => scaling(&ladder, out, force),
+        Cmd::Figures {
+            out,
+            only,
+            quick,
+            experiments,
+            quiet,
+            force,
+        } => figures(run::paper::FiguresOpts {
+            out,
+            only,
+            quick,
+            experiments,
+            force,
+            progress: !quiet,
+        }),
         Cmd::Hash { common } => hash(&common),
+    }
+}
+
+/// `kaen figures`: the figures and a line per figure with its deviations.
+fn figures(o: run::paper::FiguresOpts) -> ExitCode {
+    match run::paper::figures(&o) {
+        Ok(done) => {
+            let over: Vec<&str> = done
+                .iter()
+                .filter(|f| f.deviations.iter().any(|d| !d.within()))
+                .map(|f| f.name)
+                .collect();
+            println!(
+                "{} figures in {}; index: {}",
+                done.len(),
+                o.out.display(),
+                o.out.join("index.html").display()
+            );
+            if !over.is_empty() {
+                println!("over their bounds: {}", over.join(", "));
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
     }
 }
 

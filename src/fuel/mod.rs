@@ -263,14 +263,14 @@ fn eta_sides<N: Real>(
 }
 
 /// Eq. (14)'s constants, exactly: κ = λ dt / (c_v L²), η = h dt / (c_v L), σ = C_s / (c_v L²).
-struct Eq14 {
-    kappa: Q,
-    eta: Q,
-    sigma: Q,
+pub struct Eq14 {
+    pub kappa: Q,
+    pub eta: Q,
+    pub sigma: Q,
 }
 
 impl Eq14 {
-    fn of(e: &FuelRegion<Val>, dt: &Val) -> Eq14 {
+    pub fn of(e: &FuelRegion<Val>, dt: &Val) -> Eq14 {
         let (l, cv) = (e.cell.exact(), e.c_v.0.exact());
         let cap = &cv * &l * &l;
         Eq14 {

@@ -117,6 +117,48 @@ pub fn render<N: Real>(
     render_layers(snap, px, steps, o).0
 }
 
+/// What a frame is composed of: the scene underneath, and the flame and smoke ridge
+/// heights, unfiltered (the ridge lines as drawn) and low-pass filtered (what eq. (15) reads).
+pub struct Parts {
+    pub background: Vec<[u8; 3]>,
+    pub flame_ridges: ZBuffer,
+    pub smoke_ridges: ZBuffer,
+    pub flame: Vec<u32>,
+    pub smoke: Vec<u32>,
+}
+
+/// The parts of a frame drawn from the streamlines of the last steps.
+pub fn parts<N: Real>(
+    snap: &Snapshot<N>,
+    px: &ToPixels,
+    steps: &[Vec<Segment>],
+    o: &RenderOpts,
+) -> Parts {
+    let (w, h) = (o.width as usize, o.height as usize);
+    let mut flame_ridges = ZBuffer::new(w, h);
+    let mut smoke_ridges = ZBuffer::new(w, h);
+    for segs in steps {
+        for s in segs {
+            let z = if s.smoke {
+                &mut smoke_ridges
+            } else {
+                &mut flame_ridges
+            };
+            z.segment(s.a, s.b, s.ic, o.w);
+        }
+    }
+    let (mut flame, mut smoke) = (Vec::new(), Vec::new());
+    low_pass(&flame_ridges.data, w, h, &mut flame);
+    low_pass(&smoke_ridges.data, w, h, &mut smoke);
+    Parts {
+        background: background(snap, px, w, h),
+        flame_ridges,
+        smoke_ridges,
+        flame,
+        smoke,
+    }
+}
+
 /// A frame and its unfiltered flame and smoke ridge buffers.
 pub fn render_layers<N: Real>(
     snap: &Snapshot<N>,
@@ -124,20 +166,8 @@ pub fn render_layers<N: Real>(
     steps: &[Vec<Segment>],
     o: &RenderOpts,
 ) -> (Frame, ZBuffer, ZBuffer) {
-    let (w, h) = (o.width as usize, o.height as usize);
-    let mut flame = ZBuffer::new(w, h);
-    let mut smoke = ZBuffer::new(w, h);
-    for segs in steps {
-        for s in segs {
-            let z = if s.smoke { &mut smoke } else { &mut flame };
-            z.segment(s.a, s.b, s.ic, o.w);
-        }
-    }
-    let (mut f, mut sm) = (Vec::new(), Vec::new());
-    low_pass(&flame.data, w, h, &mut f);
-    low_pass(&smoke.data, w, h, &mut sm);
-    let bg = background(snap, px, w, h);
-    let (rgb, clamped) = compose(&bg, &f, &sm, o);
+    let p = parts(snap, px, steps, o);
+    let (rgb, clamped) = compose(&p.background, &p.flame, &p.smoke, o);
     let mut frame = Frame {
         width: o.width,
         height: o.height,
@@ -150,7 +180,7 @@ pub fn render_layers<N: Real>(
     if o.arrows {
         overlay_arrows(snap, px, &mut frame);
     }
-    (frame, flame, smoke)
+    (frame, p.flame_ridges, p.smoke_ridges)
 }
 
 /// Vortices as rings of radius R (blue counter-clockwise, green clockwise), as in figure 1.

@@ -119,7 +119,7 @@ pub fn draw_all<N: Real>(dir: &Path, d: &RunData<N>) -> Result<Option<f64>, Stri
         draw_temperature_hist(dir, d.temps, p.output.temp_bins as usize)?;
     }
     for (id, v) in &d.traces.vortices {
-        let [speed, radius] = vortex_trace_charts(*id, p.dt.to_f64(), v);
+        let [speed, radius] = vortex_trace_charts(*id, p.dt.to_f64(), v, v);
         save_chart(dir, &format!("vortex_{id}_speed.png"), speed)?;
         save_chart(dir, &format!("vortex_{id}_radius.png"), radius)?;
     }
@@ -296,7 +296,7 @@ fn draw_temperature_hist(dir: &Path, temps: &[f64], nb: usize) -> Result<(), Str
 }
 
 /// Eqs. (3)-(4) from a traced vortex's birth constants: (v_R, R) at `step`.
-fn vortex_closed_form(v: &super::traces::VortexTrace, step: u64) -> (f64, f64) {
+pub fn vortex_closed_form(v: &super::traces::VortexTrace, step: u64) -> (f64, f64) {
     let k = (step - v.born_step) as f64;
     let n = v.growth_steps.max(1) as f64;
     if v.fixed {
@@ -309,13 +309,19 @@ fn vortex_closed_form(v: &super::traces::VortexTrace, step: u64) -> (f64, f64) {
     }
 }
 
-/// A traced vortex's v_R(t) and R(t) against eqs. (3)-(4), residuals below.
-pub fn vortex_trace_charts(id: u64, dt: f64, v: &super::traces::VortexTrace) -> [Chart; 2] {
+/// A traced vortex's v_R(t) and R(t) against eqs. (3)-(4) with the birth constants of
+/// `law` (the trace's own, or the scene's exact ones), residuals below.
+pub fn vortex_trace_charts(
+    id: u64,
+    dt: f64,
+    v: &super::traces::VortexTrace,
+    law: &super::traces::VortexTrace,
+) -> [Chart; 2] {
     let t: Vec<f64> = v.points.iter().map(|q| q.0 as f64 * dt).collect();
     let closed: Vec<(f64, f64)> = v
         .points
         .iter()
-        .map(|q| vortex_closed_form(v, q.0))
+        .map(|q| vortex_closed_form(law, q.0))
         .collect();
     let sim_v: Vec<f64> = v.points.iter().map(|q| q.1).collect();
     let sim_r: Vec<f64> = v.points.iter().map(|q| q.2).collect();

@@ -68,6 +68,13 @@ impl<N: Real> Exposure<N> {
         )
     }
 
+    /// The parts the frame is composed of (see [`crate::render::composite::parts`]).
+    pub fn parts(&self, eng: &Engine<N>) -> crate::render::composite::Parts {
+        let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();
+        let snap = Snapshot::of(&eng.world, &eng.params);
+        crate::render::composite::parts(&snap, &self.px, &steps, &self.opts)
+    }
+
     /// The frame with its ridge buffers, and the longest streamline of the last step.
     pub fn layers(&self, eng: &Engine<N>) -> (Frame, ZBuffer, ZBuffer, Option<Segment>) {
         let steps: Vec<Vec<Segment>> = self.ring.iter().cloned().collect();

@@ -324,5 +324,6 @@ fn summary<N: Real>(
 mod figures;
 pub mod frames;
 pub mod outdir;
+pub mod paper;
 pub mod scaling;
 pub mod study;

@@ -20,6 +20,7 @@ pub struct ParticleTrace {
     pub points: Vec<(u32, f64)>,
 }
 
+#[derive(Clone, Debug)]
 pub struct VortexTrace {
     pub born_step: u64,
     pub r0: f64,
@@ -34,6 +35,29 @@ pub struct VortexTrace {
 struct Out {
     w: csv::Writer<File>,
     path: PathBuf,
+}
+
+impl VortexTrace {
+    /// A trace of vortex `i`, its birth constants read where it is first seen.
+    pub fn first_seen<N: Real>(w: &World<N>, i: usize) -> VortexTrace {
+        let v = &w.vortices;
+        VortexTrace {
+            born_step: w.step - v.age[i] as u64,
+            r0: v.radius[i].to_f64(),
+            v_max: v.v_max[i].to_f64(),
+            growth_steps: v.growth_steps[i],
+            decay_step: v.decay_step[i].to_f64(),
+            fixed: v.phase[i] == Phase::Fixed,
+            points: Vec::new(),
+        }
+    }
+
+    /// Vortex `i` now: (step, v_R, R).
+    pub fn push<N: Real>(&mut self, w: &World<N>, i: usize) {
+        let v = &w.vortices;
+        self.points
+            .push((w.step, v.v_r[i].to_f64(), v.radius[i].to_f64()));
+    }
 }
 
 pub struct Traces {
@@ -141,17 +165,8 @@ impl Traces {
                 let n = self.vortices.len();
                 let e = self.vortices.entry(id);
                 if n < PLOTTED || matches!(e, std::collections::btree_map::Entry::Occupied(_)) {
-                    let tr = e.or_insert_with(|| VortexTrace {
-                        born_step: w.step - v.age[i] as u64,
-                        r0: v.radius[i].to_f64(),
-                        v_max: v.v_max[i].to_f64(),
-                        growth_steps: v.growth_steps[i],
-                        decay_step: v.decay_step[i].to_f64(),
-                        fixed: v.phase[i] == Phase::Fixed,
-                        points: Vec::new(),
-                    });
-                    tr.points
-                        .push((w.step, v.v_r[i].to_f64(), v.radius[i].to_f64()));
+                    e.or_insert_with(|| VortexTrace::first_seen(w, i))
+                        .push(w, i);
                 }
             }
         }

@@ -36,6 +36,8 @@ pub struct DomainView {
     pub window: Option<(f64, f64, f64, f64)>,
     pub cells: Vec<Cell>,
     pub fill: CellFill,
+    /// Opacity of the cells (lower where something is drawn over them).
+    pub cell_alpha: f64,
     /// Obstacle outlines (closed polylines).
     pub outlines: Vec<Vec<(f64, f64)>>,
     /// (x, y, radius, sign): drawn as circles, blue counter-clockwise, green clockwise.
@@ -49,6 +51,8 @@ pub struct DomainView {
     pub arrow_scale: f64,
     /// Polylines drawn in palette colour `.1` (a trail, a path).
     pub paths: Vec<(Vec<(f64, f64)>, usize)>,
+    /// Thin grey lines between pairs of points (where a particle is, where it would be).
+    pub links: Vec<((f64, f64), (f64, f64))>,
     /// A graph of cells: node centres and edges between node indices.
     pub nodes: Vec<(f64, f64)>,
     pub edges: Vec<(usize, usize)>,
@@ -67,6 +71,7 @@ impl DomainView {
             window: None,
             cells: Vec::new(),
             fill: CellFill::State,
+            cell_alpha: 1.0,
             outlines: Vec::new(),
             vortices: Vec::new(),
             particles: Vec::new(),
@@ -74,6 +79,7 @@ impl DomainView {
             arrows: Vec::new(),
             arrow_scale: 1.0,
             paths: Vec::new(),
+            links: Vec::new(),
             nodes: Vec::new(),
             edges: Vec::new(),
             labels: Vec::new(),
@@ -155,10 +161,25 @@ impl DomainView {
             let h = cell.side / 2.0;
             Rectangle::new(
                 [(cell.x - h, cell.y - h), (cell.x + h, cell.y + h)],
-                cell_colour(cell, self.fill).filled(),
+                cell_colour(cell, self.fill).mix(self.cell_alpha).filled(),
             )
         }))
         .map_err(err)?;
+        // Outlines where a cell is drawn at least 12 pixels wide, so cells can be told apart.
+        let px = c
+            .backend_coord(&(self.cells.first().map_or(0.0, |q| q.side), 0.0))
+            .0
+            - c.backend_coord(&(0.0, 0.0)).0;
+        if px >= 12 && self.cell_alpha >= 1.0 {
+            c.draw_series(self.cells.iter().map(|cell| {
+                let h = cell.side / 2.0;
+                Rectangle::new(
+                    [(cell.x - h, cell.y - h), (cell.x + h, cell.y + h)],
+                    BLACK.mix(0.5),
+                )
+            }))
+            .map_err(err)?;
+        }
         Ok(())
     }
 
@@ -192,14 +213,12 @@ impl DomainView {
                 .map(|&p| Circle::new(p, 3, CLOSED_FORM.filled())),
         )
         .map_err(err)?;
-        for (path, col) in &self.paths {
-            let col = COLORS[*col % COLORS.len()];
-            c.draw_series(std::iter::once(PathElement::new(
-                path.clone(),
-                col.stroke_width(2),
-            )))
-            .map_err(err)?;
-        }
+        c.draw_series(
+            self.links
+                .iter()
+                .map(|&(a, b)| PathElement::new(vec![a, b], RGBColor(90, 90, 90).mix(0.5))),
+        )
+        .map_err(err)?;
         Ok(())
     }
 
@@ -214,6 +233,15 @@ impl DomainView {
             Circle::new((x, y), r, col.filled())
         }))
         .map_err(err)?;
+        // Paths over the particles: a trail must stay visible through the flames it left.
+        for (path, col) in &self.paths {
+            let col = COLORS[*col % COLORS.len()];
+            c.draw_series(std::iter::once(PathElement::new(
+                path.clone(),
+                col.stroke_width(2),
+            )))
+            .map_err(err)?;
+        }
         let s = self.arrow_scale;
         for &(x, y, vx, vy) in &self.arrows {
             let (ex, ey) = (x + vx * s, y + vy * s);

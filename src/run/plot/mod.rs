@@ -323,7 +323,8 @@ pub fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), String> 
 
 /// Axis numbers with at most four significant digits.
 pub fn tick(v: f64) -> String {
-    if v == 0.0 {
+    // Below this a tick is 0 but for the float noise of the axis' arithmetic.
+    if v.abs() < 1e-12 {
         return "0".into();
     }
     let a = v.abs();
