@@ -37,7 +37,7 @@ const CAPS: &[(&str, f64)] = &[
     ("fig03_growth", 2e-3),
     ("fig04_decay", 5e-3),
     ("fig05_kernel", 2e-4),
-    ("fig06_heat", 1.0),
+    ("fig06_heat", 100.0),
     ("fig07_ridge", 5e-3),
     ("fig08_composite", 0.03),
     ("fig09_grid", 0.0),

@@ -247,7 +247,7 @@ pub fn radius_births_chart<N: Real>(
     let chart = Chart {
         title: "Birth radii against eq. (2), n(R) = N R^p".into(),
         x_label: "radius R (scene units)".into(),
-        y_label: "density of births (per unit of R)".into(),
+        y_label: "probability density of R (1/scene unit)".into(),
         log_x: true,
         log_y: true,
         bars: Some(Bars {

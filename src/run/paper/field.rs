@@ -298,7 +298,23 @@ fn life<N: Real>(cx: &Ctx, quick_steps: u64, what: &str) -> Result<Made, RunErro
     let tr = trace(&mut eng, steps)
         .ok_or_else(|| RunError::Io(format!("{}: no vortex was born", cx.scenes[0].file)))?;
     let law = exact_law(cx, &tr)?;
-    let [speed, radius] = vortex_trace_charts(0, dt, &tr, &law);
+    let [mut speed, mut radius] = vortex_trace_charts(0, dt, &tr, &law);
+    let tc = (tr.born_step + tr.growth_steps as u64) as f64 * dt;
+    speed.marks.push((tc, "end of growth (Tc)".into()));
+    radius.marks.push((tc, "Tc".into()));
+    if let Some(VortexMode::Life { death_speed, .. }) =
+        cx.scenes[0].vortices.scripted.first().map(|v| &v.mode)
+    {
+        let t = speed.series[0].points.iter().map(|p| p.0);
+        let (t0, t1) = (
+            t.clone().fold(f64::MAX, f64::min),
+            t.fold(f64::MIN, f64::max),
+        );
+        let d = death_speed.exact().to_f64().unwrap_or(f64::NAN);
+        speed
+            .series
+            .push(Series::closed_form("death speed", vec![(t0, d), (t1, d)]));
+    }
     let cf: Vec<(f64, f64)> = tr
         .points
         .iter()

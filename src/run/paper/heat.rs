@@ -21,7 +21,7 @@ pub fn entries() -> Vec<Entry> {
         caption: "The paper's figure 6: a fuel cell takes heat from the flame particles that hit \
                   it (C_s), loses it from its sides that face no cell (h) and exchanges it with \
                   its neighbours (lambda); it burns above its ignition temperature. Left: the \
-                  scene's three cells, the heat paths between them and their state at the end. \
+                  scene's three cells, the heat paths between them and their state when the hits stop. \
                   Right: the cells' temperatures stepped by the engine's rule against eq. (14) \
                   stepped in exact rational arithmetic from the scene's decimals, while flame \
                   particles deliver a fixed sum of temperatures to the left cell for the first \
@@ -72,7 +72,7 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let mut ulps = got.clone();
     let mut acc = Vec::new();
     let mut at_peak = s.clone();
-    let (mut g_all, mut w_all, mut worst_per_step) = (Vec::new(), Vec::new(), 0.0f64);
+    let (mut off_ulp, mut worst_per_step) = (Vec::new(), 0.0f64);
     for step in 0..steps {
         let q = hits::<N>(n, step, steps);
         heat::update(p, &mut s, &q, &mut acc);
@@ -84,15 +84,15 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
             got[i].push((t, g));
             want[i].push((t, w));
             ulps[i].push((t, (g - w) / eps));
-            g_all.push(g);
-            w_all.push(w);
+            off_ulp.push((g - w).abs() / eps);
             worst_per_step = worst_per_step.max((g - w).abs() / eps / (step + 1) as f64);
         }
         if step + 1 == steps / 2 {
             at_peak = s.clone();
         }
     }
-    let dev = deviation(&g_all, &w_all);
+    let zero = vec![0.0; off_ulp.len()];
+    let dev = deviation(&off_ulp, &zero);
     let names = ["left (hit)", "middle", "right"];
     let mut chart = Chart {
         title: "cell temperatures: engine against exact eq. (14)".into(),
@@ -106,7 +106,7 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         }),
         marks: vec![(steps as f64 / 2.0 * dt, "hits stop".into())],
         note: Some(format!(
-            "deviation: max {:.2e}, RMS {:.2e} (1 ulp = {:.1e})",
+            "deviation: max {:.1} ulp, RMS {:.1} ulp (1 ulp = {:.1e})",
             dev.0, dev.1, eps
         )),
         ..Chart::default()
@@ -127,7 +127,7 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let diagram = diagram(&world, &params, &k);
     let size = (760, 620);
     let burning = (0..n)
-        .filter(|&i| s.state(p, i) == CellState::Burning)
+        .filter(|&i| world.fuels[0].state(p, i) == CellState::Burning)
         .count();
     Ok(Made {
         figure: Figure {
@@ -139,16 +139,17 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         // One rounding of half a unit per term and step, at most one unit a step (the bound
         // tests/eq14_exact.rs asserts).
         deviations: vec![Deviation::new(
-            "cell T against exact eq. (14), per step",
-            "ulp per step",
-            (worst_per_step, worst_per_step),
-            1.0,
+            "cell T against exact eq. (14)",
+            "ulp",
+            dev,
+            steps as f64,
         )],
         facts: vec![format!(
-            "{} steps; {} of {} cells burning at the end; kappa = {:.5}, eta = {:.5}, sigma = {:.5} (exact)",
+            "{} steps; at most {worst_per_step:.2} ulp per step elapsed; {} of {} cells burning when the hits stop (ignition T = {}); kappa = {:.5}, eta = {:.5}, sigma = {:.5} (exact)",
             steps,
             burning,
             n,
+            p.t_ign.to_f64(),
             k.kappa.to_f64().unwrap_or(f64::NAN),
             k.eta.to_f64().unwrap_or(f64::NAN),
             k.sigma.to_f64().unwrap_or(f64::NAN)
@@ -203,9 +204,10 @@ fn diagram<N: Real>(w: &World<N>, params: &Params<N>, k: &Eq14) -> DomainView {
             .push((c.x - 1.2 * l, c.y + 1.2 * l, "sigma q (hits)".into()));
     }
     v.particle_px = 5;
+    v.axes = false;
     v.arrow_scale = 1.0;
     v.labels.push((x0 - 1.4 * l, y - 1.6 * l, format!(
-        "arrows: kappa (T_k - T_i) = {:.4} (T_k - T_i) along edges; eta (4 - N_c) T = {:.4} T per exposed side",
+        "arrows: kappa (T_k - T_i) = {:.4} (T_k - T_i) along edges; eta T = {:.4} T out of each exposed side",
         kf(&k.kappa),
         kf(&k.eta)
     )));

@@ -1,6 +1,6 @@
 //! index.md, index.html and deviations.csv of `kaen figures`.
 
-use super::{sig, Outcome};
+use super::Outcome;
 use crate::run::RunError;
 use std::fmt::Write;
 use std::path::Path;
@@ -23,6 +23,11 @@ fn size_note(quick: bool) -> &'static str {
     } else {
         "Made with `kaen figures`."
     }
+}
+
+/// A caption as one line of prose.
+fn prose(t: &str) -> String {
+    t.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 fn png_of(o: &Outcome) -> String {
@@ -51,7 +56,13 @@ fn markdown(done: &[Outcome], quick: bool) -> String {
         );
     }
     for o in done {
-        let _ = writeln!(s, "\n## {}\n\n**{}.** {}\n", o.name, o.title, o.caption);
+        let _ = writeln!(
+            s,
+            "\n## {}\n\n**{}.** {}\n",
+            o.name,
+            o.title,
+            prose(o.caption)
+        );
         let _ = writeln!(s, "![{}]({})\n", o.name, png_of(o));
         let _ = writeln!(s, "Checks: {}.\n", o.equation);
         for d in &o.deviations {
@@ -111,7 +122,7 @@ fn html_page(done: &[Outcome], quick: bool) -> String {
             "<h2 id=\"{0}\">{0}: {1}</h2>\n<p>{2}</p>\n<p><a href=\"{0}.svg\"><img src=\"{3}\" alt=\"{0}\"></a></p>\n<p>Checks: {4}.</p>\n<ul>",
             o.name,
             esc(o.title),
-            esc(o.caption),
+            esc(&prose(o.caption)),
             png_of(o),
             esc(o.equation)
         );
@@ -152,6 +163,5 @@ fn deviations_csv(dir: &Path, done: &[Outcome]) -> Result<(), RunError> {
     }
     w.flush()
         .map_err(|x| RunError::Io(format!("{}: {x}", path.display())))?;
-    let _ = sig;
     Ok(())
 }

@@ -49,7 +49,7 @@ fn fig05<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let res = sim.iter().zip(&want).map(|(q, w)| (q.0, q.1 - w)).collect();
     let rf = range.to_f64();
     let chart = Chart {
-        title: format!("g_r for D = {rf} in {}", N::NAME),
+        title: format!("g_r for D = {} in {}", crate::run::plot::tick(rf), N::NAME),
         x_label: "distance d (scene units)".into(),
         y_label: "g_r".into(),
         series: vec![

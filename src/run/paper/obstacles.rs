@@ -101,6 +101,10 @@ impl<N: Real> Pair<N> {
     }
 }
 
+/// A particle counts as displaced beyond this (scene units): well below a particle's reach
+/// D, above the small differences a changed vortex field makes everywhere.
+const FLOOR: f64 = 0.05;
+
 /// A particle's position in the run with obstacles and in the control.
 type Matched = ((f64, f64), (f64, f64));
 
@@ -126,7 +130,7 @@ struct Measured {
 
 fn run_pair<N: Real>(pair: &mut Pair<N>, steps: u64, shots: &[u64]) -> Measured {
     let dt = pair.with.params.dt.to_f64();
-    let floor = 1e-3;
+    let floor = FLOOR;
     let start = pair.with.obstacles_at(0).first().map(|s| centre(s));
     let mut m = Measured {
         mean: Vec::new(),
@@ -179,11 +183,11 @@ fn inside_deviation(m: &Measured) -> Deviation {
 }
 
 fn push_fact(pair: &Pair<impl Real>, m: &Measured) -> String {
-    let (mean, max, moved) = displacement(&pair.matched(), 1e-3);
+    let (mean, max, moved) = displacement(&pair.matched(), FLOOR);
     let all = pair.matched().len();
     format!(
         "after {} steps the obstacle has moved {:.2} units; {moved} of {all} particles alive in both runs are displaced \
-         (mean {mean:.3}, largest {max:.3} units). Eq. (7) gives a particle no inertia: its velocity is the field's \
+         by more than {FLOOR} (mean {mean:.3}, largest {max:.3} units). Eq. (7) gives a particle no inertia: its velocity is the field's \
          again a step after a collision, so the obstacle moves particles only while it touches them and none is flung ahead.",
         pair.with.world.step, m.travel
     )
@@ -211,7 +215,7 @@ fn fig11<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     a.particle_px = 2;
     a.title = "(a) with the box; grey lines to the control's positions".into();
     for (p, q) in pair.matched() {
-        if (p.0 - q.0).hypot(p.1 - q.1) > 1e-3 {
+        if (p.0 - q.0).hypot(p.1 - q.1) > FLOOR {
             a.links.push((q, p));
         }
     }
@@ -239,7 +243,8 @@ fn fig11<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
 fn fig13<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let mut pair = Pair::<N>::new(cx)?;
     let steps = cx.steps(cx.scenes[0].steps, 120);
-    let m = run_pair(&mut pair, steps, &[steps / 2, steps]);
+    // While the pot crosses the flame (it leaves the frame before the end).
+    let m = run_pair(&mut pair, steps, &[steps * 9 / 20, steps * 3 / 5]);
     let mut panels = Vec::new();
     let (mut top, mut bottom): (Vec<Panel>, Vec<Panel>) = (Vec::new(), Vec::new());
     let mut size = (560, 460);

@@ -19,7 +19,12 @@ pub fn entries() -> Vec<Entry> {
             name: "campfire",
             scenes: &["campfire.toml"],
             title: "the main job: a campfire",
-            caption: "The shipped campfire (the README's picture): flames over a bed of embers in                       a turbulent vortex field, rendered as ridge lines and composited with the                       smoke the cooling flames turn into (rule (3)'). Three frames; under them                       what the look measures say: how much of the flame's outline is lit, how                       much of its heart is yellow to white and of its edge red, and how far its                       tips move between frames.",
+            caption: "The shipped campfire (the README's picture): flames over a bed of embers in a \
+                      turbulent vortex field, rendered as ridge lines and composited with the smoke \
+                      the cooling flames turn into (rule (3)'). Three frames, and what the look \
+                      measures say of them: how much of the flame's outline is lit, how much of \
+                      its heart is yellow to white and of its edge red, and how far its tips move \
+                      between frames.",
             equation: "the look of a flame: a lit body, a hot heart, red edges, moving tips",
             make: typed!(campfire),
         },
@@ -285,7 +290,12 @@ fn campfire<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         .iter()
         .map(|(s, f, l)| {
             Panel::Image(image(
-                format!("step {s}: {:.0}% of the outline lit", 100.0 * l.filled),
+                format!(
+                    "step {s}: outline {:.0}% lit, heart {:.0}% yellow-white, edge {:.0}% red",
+                    100.0 * l.filled,
+                    100.0 * l.heart_yellow,
+                    100.0 * l.edge_red
+                ),
                 f,
             ))
         })

@@ -132,7 +132,9 @@ fn region_view<N: Real>(cx: &Ctx, graph: bool) -> Result<Made, RunError> {
             eng.world.step
         );
         v.cell_alpha = 0.35;
-        v.particle_px = 1;
+        v.node_states = (0..f.cells.len())
+            .map(|i| eng.world.fuels[0].state(f, i))
+            .collect();
     } else {
         v.title = format!("{} cells, step {}", f.cells.len(), eng.world.step);
     }
@@ -149,7 +151,12 @@ fn region_view<N: Real>(cx: &Ctx, graph: bool) -> Result<Made, RunError> {
         y0 - m,
         (y1 + 3.0 * m).min(eng.params.domain.height.to_f64()),
     ));
-    v.note = Some("brown unburnt, orange burning, grey burnt out; red dots flame particles".into());
+    v.note = Some(if graph {
+        "nodes by state: brown unburnt, orange burning, grey burnt out; red dots: flame particles"
+            .into()
+    } else {
+        "cells: brown unburnt, orange burning, grey burnt out (not solid: particles pass); red dots: flame particles".into()
+    });
     let size = v.fitting_size(760);
     let (d, fact) = identical(&differ, steps, graph);
     Ok(Made {

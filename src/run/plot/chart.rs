@@ -4,6 +4,7 @@
 
 use super::{err, tick, Draw, CLOSED_FORM, COLORS};
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 /// How a series is drawn.
@@ -220,14 +221,16 @@ macro_rules! draw_series {
                     .map_err(err)?,
             };
             if !name.is_empty() {
-                let dots = s.style == Style::Points;
+                let style = s.style;
                 anno.label(name)
                     .legend(move |(x, y)| -> DynElement<'static, _, _> {
-                        if dots {
-                            Circle::new((x + 9, y), 4, col.filled()).into_dyn()
-                        } else {
-                            PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2))
-                                .into_dyn()
+                        let seg = vec![(x, y), (x + 18, y)];
+                        match style {
+                            Style::Points => Circle::new((x + 9, y), 4, col.filled()).into_dyn(),
+                            Style::ClosedForm => {
+                                DashedPathElement::new(seg, 5, 3, col.stroke_width(1)).into_dyn()
+                            }
+                            Style::Line => PathElement::new(seg, col.stroke_width(2)).into_dyn(),
                         }
                     });
             }
@@ -294,7 +297,7 @@ impl Chart {
                     chart
                         .draw_series(std::iter::once(Text::new(
                             label.clone(),
-                            (*x, y1),
+                            (*x, y1 - 0.02 * (y1 - y0)),
                             ("sans-serif", 13).into_font().color(&CLOSED_FORM),
                         )))
                         .map_err(err)?;

@@ -55,6 +55,10 @@ pub struct DomainView {
     pub links: Vec<((f64, f64), (f64, f64))>,
     /// A graph of cells: node centres and edges between node indices.
     pub nodes: Vec<(f64, f64)>,
+    /// The state of each node's cell, to colour it (black when empty).
+    pub node_states: Vec<CellState>,
+    /// Axes with ticks and labels (off for a diagram).
+    pub axes: bool,
     pub edges: Vec<(usize, usize)>,
     /// Text at domain positions.
     pub labels: Vec<(f64, f64, String)>,
@@ -81,6 +85,8 @@ impl DomainView {
             paths: Vec::new(),
             links: Vec::new(),
             nodes: Vec::new(),
+            node_states: Vec::new(),
+            axes: true,
             edges: Vec::new(),
             labels: Vec::new(),
             note: None,
@@ -185,6 +191,11 @@ impl DomainView {
 
     fn draw_shapes<DB: DrawingBackend>(&self, c: &mut Ctx<DB>) -> Result<(), String> {
         for o in &self.outlines {
+            c.draw_series(std::iter::once(Polygon::new(
+                o.clone(),
+                COLORS[5].mix(0.25).filled(),
+            )))
+            .map_err(err)?;
             c.draw_series(std::iter::once(PathElement::new(
                 o.clone(),
                 COLORS[5].stroke_width(2),
@@ -207,12 +218,16 @@ impl DomainView {
             )))
             .map_err(err)?;
         }
-        c.draw_series(
-            self.nodes
-                .iter()
-                .map(|&p| Circle::new(p, 3, CLOSED_FORM.filled())),
-        )
+        c.draw_series(self.nodes.iter().enumerate().map(|(i, &p)| {
+            let fill = self
+                .node_states
+                .get(i)
+                .map_or(CLOSED_FORM, |s| state_colour(*s));
+            Circle::new(p, 4, fill.filled())
+        }))
         .map_err(err)?;
+        c.draw_series(self.nodes.iter().map(|&p| Circle::new(p, 4, CLOSED_FORM)))
+            .map_err(err)?;
         c.draw_series(
             self.links
                 .iter()
@@ -306,18 +321,22 @@ impl Draw for DomainView {
             .margin(8)
             .margin_top(top)
             .margin_right(if bar { 98 } else { 8 })
-            .x_label_area_size(30)
-            .y_label_area_size(44)
+            .x_label_area_size(if self.axes { 40 } else { 0 })
+            .y_label_area_size(if self.axes { 58 } else { 0 })
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .label_style(("sans-serif", 12))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(err)?;
+        if self.axes {
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("x (scene units)")
+                .y_desc("y (scene units)")
+                .label_style(("sans-serif", 12))
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()
+                .map_err(err)?;
+        }
         self.draw_cells(&mut chart)?;
         self.draw_shapes(&mut chart)?;
         self.draw_points(&mut chart)?;
