@@ -585,7 +585,7 @@ mod tests {
                 .flat_map(|g| [d_lo, d_lo + 1, d_hi].map(|d| (g, d)));
             let random: Vec<(u64, u64)> = (0..300_000)
                 .map(|_| {
-                    let g = (next() >> (32 + next() % 33)).min(1 << 31);
+                    let g = (next() >> (32 + next() % 32)).min(1 << 31);
                     let span = 15 + (next() % 15) as u32;
                     (g, (d_lo + (next() >> (64 - span))).min(d_hi))
                 })

@@ -146,7 +146,7 @@ mod tests {
         let mut off = 0u32;
         for frac in [8u32, 16] {
             for _ in 0..300_000 {
-                let g = (next() >> (32 + next() % 33)).min(1 << 31);
+                let g = (next() >> (32 + next() % 32)).min(1 << 31);
                 let n2 = (next() >> (next() % 64)).max(1);
                 let exact = ((g as u128) << (2 * frac)) + (n2 / 2) as u128;
                 let exact = exact / n2 as u128;
