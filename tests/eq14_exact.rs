@@ -88,8 +88,17 @@ fn stepped<N: Real>(mask: &str, c_s: &str, h: &str, lambda: &str, hits: bool) {
     );
 }
 
+/// A lone cell (0 neighbours), a row (its ends 1, its middle 2), a T (its top's middle 3)
+/// and a plus (its centre 4, its arms 1).
+const SHAPES: [&str; 4] = [
+    "[\"#\"]",
+    "[\"###\"]",
+    "[\"###\", \".#.\"]",
+    "[\".#.\", \"###\", \".#.\"]",
+];
+
 fn every_shape<N: Real>() {
-    for mask in ["[\"#\"]", "[\"###\"]", "[\".#.\", \"###\", \".#.\"]"] {
+    for mask in SHAPES {
         for (c_s, h, lambda, hits) in [
             ("0.0", "0.0", "0.07", false),
             ("0.0", "0.05", "0.07", false),
@@ -110,23 +119,44 @@ fn eq14_stepped_exactly_i32f32() {
     every_shape::<I32F32>();
 }
 
-/// The shapes above give cells with 0, 1, 2 and 4 neighbours (a row's middle has 2, the
-/// plus's centre 4, its arms 1, a lone cell 0), so the exposed-sides term 4 - N_c is tested
-/// at each: `4 + N_c` in its place fails the comparison.
+/// The shapes above give cells with every count of neighbours from 0 to 4, so the
+/// exposed-sides term 4 - N_c is tested at each: `4 + N_c` in its place fails the comparison.
+/// The counts are read from the masks here, not from the region's own adjacency.
 #[test]
 fn the_shapes_cover_zero_to_four_neighbours() {
     let mut seen = std::collections::BTreeSet::new();
-    for mask in [
-        "[\"#\"]",
-        "[\"###\"]",
-        "[\".#.\", \"###\", \".#.\"]",
-        "[\"##\", \"#.\"]",
-    ] {
+    for mask in SHAPES {
+        let rows: Vec<Vec<bool>> = mask
+            .trim_matches(['[', ']'])
+            .split(", ")
+            .map(|r| r.trim_matches('"').chars().map(|c| c == '#').collect())
+            .collect();
+        let on = |r: i64, c: i64| {
+            r >= 0
+                && c >= 0
+                && rows.get(r as usize).and_then(|row| row.get(c as usize)) == Some(&true)
+        };
+        let mut counts = Vec::new();
+        for (r, row) in rows.iter().enumerate() {
+            for (c, _) in row.iter().enumerate().filter(|(_, &x)| x) {
+                let (r, c) = (r as i64, c as i64);
+                let n = [(0, 1), (0, -1), (1, 0), (-1, 0)]
+                    .iter()
+                    .filter(|(dr, dc)| on(r + dr, c + dc))
+                    .count();
+                counts.push(n);
+                seen.insert(n);
+            }
+        }
+        // The region's own adjacency agrees with the mask.
         let e = engine::<I16F16>(&scene(mask, "0.0", "0.05", "0.07"));
         let p = &e.params.fuels[0];
-        for i in 0..p.cells.len() {
-            seen.insert(p.nbr[i].iter().filter(|&&j| j != kaen::fuel::NONE).count());
-        }
+        let mut theirs: Vec<usize> = (0..p.cells.len())
+            .map(|i| p.nbr[i].iter().filter(|&&j| j != kaen::fuel::NONE).count())
+            .collect();
+        theirs.sort();
+        counts.sort();
+        assert_eq!(theirs, counts, "{mask}");
     }
-    assert_eq!(seen.into_iter().collect::<Vec<_>>(), vec![0, 1, 2, 4]);
+    assert_eq!(seen.into_iter().collect::<Vec<_>>(), vec![0, 1, 2, 3, 4]);
 }

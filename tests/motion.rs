@@ -1,0 +1,335 @@
+//! Motion tested directly against closed forms (docs/method.md §2.6, §3.2-3.5): particles'
+//! heat exchange by eq. (8), the force of eq. (11) turned into a velocity with each kind's
+//! own S, the velocity's relaxation on a motion clock of k substeps; vortex centres moving
+//! with the field of the other vortices and the wind (not their own), feeling the
+//! particles' buoyancy only when the scene asks, dying at the domain's edge (counted) and
+//! bouncing off obstacles.
+
+mod common;
+use common::*;
+use kaen::num::{Real, I16F16, I32F32};
+use kaen::step::Engine;
+
+/// The kernel of eqs. (9) and (12): (1 - d²/D²) exp(-4 d²/D²) inside D.
+fn bell(d: f64, range: f64) -> f64 {
+    let s = d * d / (range * range);
+    if s >= 1.0 {
+        0.0
+    } else {
+        (1.0 - s) * (-4.0 * s).exp()
+    }
+}
+
+/// Two point sources of one particle each (then switched off), no field.
+fn pair(particles: &str, kinds: (&str, &str), t0: (f64, f64), at: [(f64, f64); 2]) -> String {
+    let mut s = format!("{}[particles]\n{particles}\n", header(10));
+    for (i, (kind, t, (x, y))) in [(kinds.0, t0.0, at[0]), (kinds.1, t0.1, at[1])]
+        .into_iter()
+        .enumerate()
+    {
+        s += &format!(
+            "[[source]]\nname = \"s{i}\"\nkind = \"{kind}\"\nshape = \"point\"\nx = {x}\ny = {y}\nrate = 1\nT0 = {t}\n"
+        );
+    }
+    s
+}
+
+/// The state after the sources' one step: particles' (x, y, vx, vy, T) in id order.
+fn born<N: Real>(e: &mut Engine<N>) -> Vec<[f64; 5]> {
+    e.step();
+    for s in &mut e.params.sources {
+        s.rate = 0;
+    }
+    state(e)
+}
+
+fn state<N: Real>(e: &Engine<N>) -> Vec<[f64; 5]> {
+    let ps = &e.world.particles;
+    let mut v: Vec<(u64, [f64; 5])> = (0..ps.len())
+        .map(|i| {
+            let f = |x: N| x.to_f64();
+            (
+                ps.id[i],
+                [
+                    f(ps.x[i]),
+                    f(ps.y[i]),
+                    f(ps.vx[i]),
+                    f(ps.vy[i]),
+                    f(ps.temp[i]),
+                ],
+            )
+        })
+        .collect();
+    v.sort_by_key(|p| p.0);
+    v.into_iter().map(|p| p.1).collect()
+}
+
+fn tol<N: Real>() -> f64 {
+    // I16F16's kernel and products: a few units of 2^-16; the wider formats far less.
+    if N::EPS.to_f64() > 1e-6 {
+        2e-4
+    } else {
+        1e-7
+    }
+}
+
+/// Eq. (8) between two particles: T_i' = α T_i + β g(d) T_j, each reading the other's T(t).
+fn heat_exchange<N: Real>() {
+    let (d, range) = (0.03125, 0.125);
+    let src = pair(
+        "alpha = 0.875\nbeta = 0.0625\nD = 0.125",
+        ("flame", "flame"),
+        (1.0, 0.5),
+        [(2.0, 2.0), (2.0 + d, 2.0)],
+    );
+    let mut e = engine::<N>(&src);
+    let mut s = born(&mut e);
+    let g = bell(d, range);
+    for step in 0..5 {
+        e.step();
+        let n = state(&e);
+        for (i, j) in [(0, 1), (1, 0)] {
+            let want = 0.875 * s[i][4] + 0.0625 * g * s[j][4];
+            assert!(
+                (n[i][4] - want).abs() < tol::<N>(),
+                "{} step {step}: T{i} {} vs {want}",
+                N::NAME,
+                n[i][4]
+            );
+        }
+        s = n;
+    }
+}
+
+#[test]
+fn eq8_two_particles_exchange_heat() {
+    heat_exchange::<I16F16>();
+    heat_exchange::<I32F32>();
+    heat_exchange::<f64>();
+}
+
+/// Eqs. (5), (11): v(t+dt) = u + S f dt with the kind's S: flames with S, smoke with
+/// smoke_S (here of the other sign and twice the size: smoke pushed apart twice as fast).
+fn force_velocity<N: Real>() {
+    let (dx, dy, range) = (0.0625, 0.03125, 0.25);
+    let d: f64 = (dx * dx + dy * dy).sqrt();
+    let f = bell(d, range);
+    for (kind, s) in [("flame", 2.0), ("smoke", -4.0)] {
+        let src = pair(
+            "alpha = 1.0\nS = 2.0\nsmoke_S = -4.0\nD1 = 0.25",
+            (kind, kind),
+            (1.0, 1.0),
+            [(2.0, 2.0), (2.0 + dx, 2.0 + dy)],
+        );
+        let mut e = engine::<N>(&src);
+        born(&mut e);
+        e.step();
+        let n = state(&e);
+        // Particle 0 is pulled (S > 0) or pushed (S < 0) along the line to particle 1.
+        let want = (s * f * dx / d * 0.02, s * f * dy / d * 0.02);
+        assert!(
+            (n[0][2] - want.0).abs() < tol::<N>() && (n[0][3] - want.1).abs() < tol::<N>(),
+            "{} {kind}: v = ({}, {}), want {want:?}",
+            N::NAME,
+            n[0][2],
+            n[0][3]
+        );
+        assert!(
+            (n[1][2] + n[0][2]).abs() < 1e-12 && (n[1][3] + n[0][3]).abs() < 1e-12,
+            "equal and opposite"
+        );
+    }
+}
+
+#[test]
+fn eq11_the_force_moves_each_kind_by_its_own_s() {
+    force_velocity::<I16F16>();
+    force_velocity::<I32F32>();
+    force_velocity::<f64>();
+}
+
+/// On k = 4 substeps a particle born at rest in a wind u relaxes to it as
+/// v_m = u (1 - (3/4)^m) after m substeps, moving by v dt/4 with the velocity before each.
+fn relaxation<N: Real>() {
+    let src = format!(
+        "substeps = 4\n{}[wind]\nvx = 1.0\nvy = 0.5\n[particles]\nalpha = 1.0\n[[source]]\nshape = \"point\"\nx = 1.0\ny = 1.0\nrate = 1\nT0 = 1.0\n",
+        header(10)
+    );
+    let mut e = engine::<N>(&src);
+    let p0 = born(&mut e);
+    let (mut x, mut v) = ((p0[0][0], p0[0][1]), (p0[0][2], p0[0][3]));
+    for step in 0..5 {
+        e.step();
+        for _ in 0..4 {
+            x = (x.0 + v.0 * 0.005, x.1 + v.1 * 0.005);
+            v = (v.0 + (1.0 - v.0) / 4.0, v.1 + (0.5 - v.1) / 4.0);
+        }
+        let n = state(&e)[0];
+        let t = 4.0 * tol::<N>();
+        assert!(
+            (n[0] - x.0).abs() < t && (n[1] - x.1).abs() < t,
+            "{} step {step}: x ({}, {}) vs {x:?}",
+            N::NAME,
+            n[0],
+            n[1]
+        );
+        assert!(
+            (n[2] - v.0).abs() < t && (n[3] - v.1).abs() < t,
+            "{} step {step}: v ({}, {}) vs {v:?}",
+            N::NAME,
+            n[2],
+            n[3]
+        );
+    }
+    // And with one substep the particle takes the wind's velocity at once.
+    let mut e = engine::<N>(&src.replace("substeps = 4", "substeps = 1"));
+    born(&mut e);
+    e.step();
+    let n = state(&e)[0];
+    assert_eq!((n[2], n[3]), (1.0, 0.5));
+}
+
+#[test]
+fn substeps_relax_the_velocity_towards_the_field() {
+    relaxation::<I16F16>();
+    relaxation::<I32F32>();
+    relaxation::<f64>();
+}
+
+/// Scripted vortices with a fixed speed, and `extra` (wind, particles, obstacles).
+fn vortices(list: &[(f64, f64, f64, i8)], extra: &str) -> String {
+    let mut s = format!("{}{extra}\n", header(40));
+    for &(x, y, v_r, sign) in list {
+        s += &format!(
+            "[[vortices.scripted]]\nx = {x}\ny = {y}\nradius = 0.25\nsign = {sign}\nv_r = {v_r}\n"
+        );
+    }
+    s
+}
+
+fn centres<N: Real>(e: &Engine<N>) -> Vec<(f64, f64)> {
+    let v = &e.world.vortices;
+    (0..v.len())
+        .map(|i| (v.x[i].to_f64(), v.y[i].to_f64()))
+        .collect()
+}
+
+fn vortex_motion<N: Real>() {
+    // Alone, a vortex does not move: its own field does not act on it.
+    let mut e = engine::<N>(&vortices(&[(2.0, 2.0, 0.5, 1)], ""));
+    for _ in 0..10 {
+        e.step();
+    }
+    assert_eq!(centres(&e), vec![(2.0, 2.0)], "{}", N::NAME);
+    // In a wind it drifts by u dt a step.
+    let mut e = engine::<N>(&vortices(
+        &[(2.0, 2.0, 0.5, 1)],
+        "[wind]\nvx = 0.5\nvy = -0.25",
+    ));
+    for _ in 0..10 {
+        e.step();
+    }
+    let c = centres(&e)[0];
+    assert!(
+        (c.0 - 2.1).abs() < tol::<N>() && (c.1 - 1.95).abs() < tol::<N>(),
+        "{} {c:?}",
+        N::NAME
+    );
+    // Two vortices 1 apart move with each other's field: v_R R / d = 0.125 perpendicular to
+    // the line between them (counter-clockwise about the other for sign +1).
+    let mut e = engine::<N>(&vortices(&[(1.5, 2.0, 0.5, 1), (2.5, 2.0, 0.5, 1)], ""));
+    e.step();
+    let c = centres(&e);
+    let step = 0.125 * 0.02;
+    for (got, want) in c.iter().zip([(1.5, 2.0 - step), (2.5, 2.0 + step)]) {
+        assert!(
+            (got.0 - want.0).abs() < tol::<N>() && (got.1 - want.1).abs() < tol::<N>(),
+            "{} pair: {got:?} vs {want:?}",
+            N::NAME
+        );
+    }
+    // Opposite signs: both drift the same way, along the normal of the line.
+    let mut e = engine::<N>(&vortices(&[(1.5, 2.0, 0.5, 1), (2.5, 2.0, 0.5, -1)], ""));
+    e.step();
+    let c = centres(&e);
+    assert!(c[0].1 > 2.0 && c[1].1 > 2.0, "{} {c:?}", N::NAME);
+}
+
+#[test]
+fn vortex_centres_move_with_the_others_field_and_the_wind() {
+    vortex_motion::<I16F16>();
+    vortex_motion::<I32F32>();
+    vortex_motion::<f64>();
+}
+
+/// A vortex carried by the wind through the right edge dies in the step it leaves, once;
+/// one exactly on the edge lives.
+#[test]
+fn a_vortex_leaving_the_domain_dies_and_is_counted() {
+    // Born at x = 3.875 in a wind of 5 (0.1 a step): it moves in its first step to 3.975
+    // and leaves in the second.
+    let mut e = engine::<I32F32>(&vortices(&[(3.875, 2.0, 0.5, 1)], "[wind]\nvx = 5.0"));
+    let r = e.step();
+    assert_eq!((r.vortex_births, r.vortex_deaths), (1, 0));
+    let r = e.step();
+    assert_eq!((r.vortex_deaths, e.world.vortices.len()), (1, 0));
+    let r = e.step();
+    assert_eq!(r.vortex_deaths, 0);
+    // On the edges and corners, in still air: inside.
+    let edges = [(4.0, 2.0), (0.0, 2.0), (2.0, 0.0), (4.0, 4.0)];
+    // With v_R = 0 their fields are zero and they stay exactly where they are.
+    let still: Vec<_> = edges.iter().map(|&(x, y)| (x, y, 0.0, 1)).collect();
+    let mut e = engine::<I32F32>(&vortices(&still, ""));
+    for _ in 0..3 {
+        let r = e.step();
+        assert_eq!(r.vortex_deaths, 0);
+    }
+    assert_eq!(e.world.vortices.len(), 4);
+}
+
+/// A centre carried into a box bounces off it and lives.
+#[test]
+fn a_vortex_bounces_off_an_obstacle() {
+    let obstacle = "[wind]\nvx = 5.0\n[[obstacle]]\nshape = \"box\"\nx_min = 2.5\nx_max = 3.0\ny_min = 1.0\ny_max = 3.0";
+    let mut e = engine::<I32F32>(&vortices(&[(2.0, 2.0, 0.5, 1)], obstacle));
+    let mut max_x: f64 = 0.0;
+    for _ in 0..20 {
+        let r = e.step();
+        assert_eq!(r.vortex_deaths, 0);
+        let c = centres(&e)[0];
+        assert!(c.0 <= 2.5, "{c:?} inside the box");
+        max_x = max_x.max(c.0);
+    }
+    assert!(max_x > 2.4, "it reached the box ({max_x})");
+}
+
+/// With `self_buoyancy` a vortex over hot particles rises (v = H T_c dt with
+/// T_c = β Σ g T); without it, it stays.
+fn buoyancy(on: bool) -> f64 {
+    let extra = format!(
+        "[vortices]\nself_buoyancy = {on}\n[particles]\nalpha = 1.0\nbeta = 0.5\nD = 0.25\nH = 2.0\n\
+         [[obstacle]]\nshape = \"box\"\nx_min = 0.0\nx_max = 4.0\ny_min = 0.0\ny_max = 0.5\n"
+    );
+    let src = vortices(&[(2.0, 1.0, 0.0, 1)], &extra)
+        + "[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\nrate = 1\nT0 = 1.0\n";
+    let mut e = engine::<I32F32>(&src);
+    e.step();
+    e.params.sources[0].rate = 0;
+    // The particle rises too (H T dt); the vortex follows it a step later.
+    e.step();
+    centres(&e)[0].1 - 1.0
+}
+
+#[test]
+fn vortices_feel_the_particles_buoyancy_only_when_asked() {
+    assert_eq!(buoyancy(false), 0.0);
+    let rise = buoyancy(true);
+    // T_c = β g(0) T = 0.5 for the particle on the centre: v = H T_c dt = 0.02, moved for
+    // two steps of 0.02 (the sources emit before the vortices move, and the particle is
+    // still on the centre at the start of the second step: it moves by its velocity at t,
+    // which was 0).
+    assert!(
+        (rise - 2.0 * 0.5 * 2.0 * 0.02 * 0.02).abs() < 1e-6,
+        "rise {rise}"
+    );
+}
