@@ -443,3 +443,79 @@ fn substeps_are_refused_with_fuel() {
     assert!(!d.join("out").exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// stats.csv's counts are the engine's step reports, step by step, and they balance: the
+/// particles (flame + smoke) and the vortices of each row are those of the row before plus
+/// the births less the deaths, and the particle deaths are the sum of their causes.
+#[test]
+fn stats_csv_counts_are_the_step_reports_and_balance() {
+    use kaen::num::I16F16;
+    let d = tmp("counts");
+    for (name, steps) in [("campfire", 120u64), ("pot_moving", 120), ("smoky", 80)] {
+        let scene = format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let out = d.join(name);
+        let o = kaen(&[
+            "run",
+            &scene,
+            "--steps",
+            &steps.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |row: &[&str], key: &str| -> u64 {
+            let i = head.iter().position(|h| *h == key).unwrap();
+            row[i].parse().unwrap()
+        };
+        let mut sc = kaen::scene::load_file(&scene).unwrap();
+        sc.steps = steps;
+        let p = kaen::scene::params::Params::<I16F16>::from_scene(&sc).unwrap();
+        let mut e = kaen::step::Engine::new(p);
+        let (mut particles, mut vortices) = (0u64, 0u64);
+        let mut seen = [0u64; 4];
+        for line in lines {
+            let row: Vec<&str> = line.split(',').collect();
+            let r = e.step();
+            let pairs = [
+                ("vortex_births", r.vortex_births),
+                ("vortex_deaths", r.vortex_deaths),
+                ("particle_births", r.particle_births),
+                ("particle_deaths", r.particle_deaths),
+                ("left_top_flame", r.deaths.top_flame),
+                ("left_top_smoke", r.deaths.top_smoke),
+                ("left_edge", r.deaths.edge),
+                ("died_cold", r.deaths.cold),
+                ("died_old", r.deaths.old),
+                ("trapped", r.trapped),
+                ("became_smoke", r.became_smoke),
+            ];
+            for (key, want) in pairs {
+                assert_eq!(col(&row, key), want as u64, "{name} step {}: {key}", row[0]);
+            }
+            particles = particles + col(&row, "particle_births") - col(&row, "particle_deaths");
+            vortices = vortices + col(&row, "vortex_births") - col(&row, "vortex_deaths");
+            assert_eq!(col(&row, "flame") + col(&row, "smoke"), particles, "{name}");
+            assert_eq!(col(&row, "vortices"), vortices, "{name}");
+            let causes: u64 = ["left_top_flame", "left_top_smoke", "left_edge", "died_cold"]
+                .iter()
+                .chain(&["died_old", "trapped"])
+                .map(|k| col(&row, k))
+                .sum();
+            assert_eq!(causes, col(&row, "particle_deaths"), "{name}");
+            for (s, k) in seen.iter_mut().zip([
+                "vortex_deaths",
+                "left_top_flame",
+                "died_cold",
+                "became_smoke",
+            ]) {
+                *s += col(&row, k);
+            }
+        }
+        eprintln!("{name}: vortex deaths, top flames, cold, became smoke: {seen:?}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -471,3 +471,111 @@ fn a_source_follows_its_path() {
         );
     }
 }
+
+/// Rule (4): a burning cell emits `emit` flame particles a step at T0, each one unit of its
+/// fuel, 1/32 of a cell outside one of its exposed sides; a cell with no exposed side (the
+/// centre of a 3 x 3 block) emits none.
+fn cell_emission<N: Real>() {
+    let src = region(
+        "mask = [\"###\", \"###\", \"###\"]\nx = 1.0\ny = 1.0\nhot = { x_min = 1.0, y_min = 1.0, x_max = 1.375, y_max = 1.375, temp = 1.0 }",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0\nemit = 2\nT0 = 1.5",
+        "",
+    )
+    .replace("cell = 0.1", "cell = 0.125");
+    let mut e = engine::<N>(&src);
+    let r = e.step();
+    assert_eq!(
+        r.particle_births,
+        16,
+        "{}: 8 cells with air, 2 each",
+        N::NAME
+    );
+    let f = &e.world.fuels[0];
+    let p = &e.params.fuels[0];
+    let kept = (0..p.cells.len()).filter(|&i| f.fuel[i] == 20).count();
+    assert_eq!(kept, 1, "the enclosed cell keeps its fuel");
+    assert_eq!(f.fuel.iter().filter(|&&x| x == 18).count(), 8);
+    let (lo, hi, out) = (1.0, 1.375, 0.125 / 32.0);
+    let ps = &e.world.particles;
+    for i in 0..ps.len() {
+        let (x, y) = (ps.x[i].to_f64(), ps.y[i].to_f64());
+        let on = |v: f64| (lo..hi).contains(&v);
+        let at = |v: f64, w: f64| (v - w).abs() < 1e-4;
+        let side = (at(x, lo - out) || at(x, hi + out)) && on(y)
+            || (at(y, lo - out) || at(y, hi + out)) && on(x);
+        assert!(side, "{}: ({x}, {y}) is not just outside a side", N::NAME);
+        assert_eq!((ps.kind[i], ps.temp[i].to_f64()), (Kind::Flame, 1.5));
+    }
+}
+
+#[test]
+fn burning_cells_emit_just_outside_their_exposed_sides() {
+    cell_emission::<I16F16>();
+    cell_emission::<I32F32>();
+}
+
+/// A point inside a solid cell is mirrored out through the cell's nearest exposed side and
+/// its velocity into that side reversed; a side shared with another solid cell is never the
+/// way out; a cell solid on all four sides sends the point back where it started.
+fn cell_collision<N: Real>() {
+    use kaen::fuel::collide::{collide, Hit};
+    // Cells of 1/8 from (1, 1): a row of three, and a plus around (1.25, 1.25).
+    let src = region(
+        "mask = [\".#.\", \"###\", \".#.\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    )
+    .replace("cell = 0.1", "cell = 0.125");
+    let e = engine::<N>(&src);
+    let (p, s) = (&e.params.fuels[0], &e.world.fuels[0]);
+    let pose = p.pose_at(0);
+    let q = |v: f64| N::ratio((v * 4096.0) as i64, 4096);
+    let hit = |x: f64, y: f64, v: (f64, f64), prev: (f64, f64)| {
+        let (mut px, mut py, mut vx, mut vy) = (q(x), q(y), q(v.0), q(v.1));
+        let h = collide(
+            p,
+            s,
+            &pose,
+            &pose,
+            &mut px,
+            &mut py,
+            Some((&mut vx, &mut vy)),
+            (q(prev.0), q(prev.1)),
+            N::ratio(1, 50),
+        );
+        (h, (px.to_f64(), py.to_f64()), (vx.to_f64(), vy.to_f64()))
+    };
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-3 && (a.1 - b.1).abs() < 1e-3;
+    // The left arm (cell [1, 1.125] x [1.125, 1.25]), 1/32 in from its left side: out by
+    // the left side, the penetration mirrored, vx reversed.
+    let (h, at, v) = hit(1.03125, 1.1875, (1.0, 0.5), (0.9, 1.1875));
+    assert!(matches!(h, Hit::Cell(_)), "{}", N::NAME);
+    assert!(close(at, (0.96875, 1.1875)), "{}: {at:?}", N::NAME);
+    assert!(close(v, (-1.0, 0.5)), "{}: {v:?}", N::NAME);
+    // The same arm, nearer its right side: that side touches the centre cell (solid), so
+    // the way out is the nearest exposed one, the top (1/16 away) or bottom.
+    let (_, at, v) = hit(1.109375, 1.1875, (1.0, 0.5), (1.109375, 1.3));
+    assert!(
+        close(at, (1.109375, 1.3125)) || close(at, (1.109375, 1.0625)),
+        "{}: {at:?}",
+        N::NAME
+    );
+    assert!(at.0 < 1.125, "not into the centre cell");
+    assert!((v.0 - 1.0).abs() < 1e-3, "vx kept: {v:?}");
+    // The centre cell is solid on all four sides: back to where the point was.
+    let (h, at, _) = hit(1.1875, 1.1875, (0.0, 0.0), (1.1875, 1.4));
+    assert!(matches!(h, Hit::Cell(_)));
+    assert!(close(at, (1.1875, 1.4)), "{}: {at:?}", N::NAME);
+    // ... or, if that is inside too, trapped.
+    let (h, _, _) = hit(1.1875, 1.1875, (0.0, 0.0), (1.19, 1.19));
+    assert_eq!(h, Hit::Trapped);
+    // Outside every cell: clear, untouched.
+    let (h, at, _) = hit(1.0625, 1.0625, (1.0, 0.0), (1.0, 1.0625));
+    assert_eq!((h, at), (Hit::Clear, (1.0625, 1.0625)));
+}
+
+#[test]
+fn a_point_in_a_solid_cell_leaves_by_its_nearest_exposed_side() {
+    cell_collision::<I16F16>();
+    cell_collision::<I32F32>();
+}
