@@ -1,6 +1,6 @@
 //! Eq. (14) against its closed form stepped in exact rationals: every cell of a region with
-//! 0 to 4 neighbours (a lone cell, a row of three, a plus of five), with h = 0 and h > 0 and
-//! with flame hits, in I16F16 and I32F32. The recurrence
+//! 0 to 4 neighbours (a lone cell, a row of three, a T of four, a plus of five), with h = 0 and
+//! h > 0 and with flame hits, in I16F16 and I32F32. The recurrence
 //!
 //! `T_i' = T_i + σ q_i - η (4 - N_c) T_i + Σ_k κ (T_k - T_i)`
 //!

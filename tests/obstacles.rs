@@ -238,6 +238,37 @@ fn circle_bounce<N: Real>() {
     let o = run(&c, &c, (1.0, 2.0), (1.75, 2.25), (1.0, 0.5));
     assert!(!inside(&c[0], q(o.p.0), q(o.p.1)));
     assert!(o.v.0 < 0.0, "{}: {:?}", N::NAME, o.v);
+    // Diagonally past it, inside its bounding square but clear of it: left alone.
+    let o = run(&c, &c, (1.375, 2.25), (1.875, 2.75), (1.0, 1.0));
+    near(
+        o.p,
+        (1.875, 2.75),
+        0.0,
+        &format!("{} past the circle", N::NAME),
+    );
+    // Diagonally towards it, stopping short: left alone.
+    let o = run(&c, &c, (1.125, 1.125), (1.625, 1.625), (1.0, 1.0));
+    near(
+        o.p,
+        (1.625, 1.625),
+        0.0,
+        &format!("{} short of the circle", N::NAME),
+    );
+    near(o.v, (1.0, 1.0), 0.0, "short of the circle: velocity");
+    // From a point on its surface inwards: reflected there (normal (-1, 0)).
+    let o = run(&c, &c, (1.5, 2.0), (1.75, 2.125), (1.0, 0.5));
+    near(
+        o.p,
+        (1.25, 2.125),
+        t,
+        &format!("{} from the surface", N::NAME),
+    );
+    near(
+        o.v,
+        (-1.0, 0.5),
+        t,
+        &format!("{} from the surface: velocity", N::NAME),
+    );
     // |v| is kept by an elastic bounce.
     let speed = |v: (f64, f64)| (v.0 * v.0 + v.1 * v.1).sqrt();
     assert!((speed(o.v) - speed((1.0, 0.5))).abs() < t, "{:?}", o.v);
