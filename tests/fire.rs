@@ -497,6 +497,12 @@ fn cell_emission<N: Real>() {
     assert_eq!(f.fuel.iter().filter(|&&x| x == 18).count(), 8);
     let (lo, hi, out) = (1.0, 1.375, 0.125 / 32.0);
     let ps = &e.world.particles;
+    assert_eq!(
+        ps.id,
+        (0..16).collect::<Vec<u64>>(),
+        "ids in order of birth"
+    );
+    assert_eq!(e.world.next_particle_id, 16);
     for i in 0..ps.len() {
         let (x, y) = (ps.x[i].to_f64(), ps.y[i].to_f64());
         let on = |v: f64| (lo..hi).contains(&v);

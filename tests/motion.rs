@@ -333,3 +333,22 @@ fn vortices_feel_the_particles_buoyancy_only_when_asked() {
         "rise {rise}"
     );
 }
+
+/// The field's per-vortex constants: R², ω = ±v_R/R and Γ = ±v_R R, signed by the rotation,
+/// one entry per vortex (none for none).
+#[test]
+fn the_field_view_holds_each_vortex_s_constants() {
+    use kaen::field::FieldView;
+    let mut view = FieldView::<I32F32>::new();
+    assert!(view.is_empty() && view.len() == 0);
+    let mut e = engine::<I32F32>(&vortices(&[(1.0, 1.0, 0.5, 1), (3.0, 3.0, 0.75, -1)], ""));
+    e.step();
+    view.build(&e.world.vortices);
+    assert!(!view.is_empty() && view.len() == 2);
+    for (i, (v_r, s)) in [(0.5, 1.0), (0.75, -1.0)].into_iter().enumerate() {
+        let r = 0.25;
+        assert_eq!(view.r2[i].to_f64(), r * r);
+        assert!((view.omega[i].to_f64() - s * v_r / r).abs() < 1e-8, "{i}");
+        assert!((view.gamma[i].to_f64() - s * v_r * r).abs() < 1e-8, "{i}");
+    }
+}

@@ -450,6 +450,30 @@ fn overlapping<N: Real>() {
     );
 }
 
+/// A fast point whose path crosses two boxes bounces off the one it meets first along the
+/// path, whatever their order in the scene.
+fn first_met<N: Real>() {
+    let far = rect::<N>(2.5, 1.0, 3.0, 2.0);
+    let near_box = rect::<N>(1.0, 1.0, 1.5, 2.0);
+    for boxes in [[far, near_box], [near_box, far]] {
+        let o = run(&boxes, &boxes, (0.5, 1.5), (3.5, 1.5), (3.0, 0.0));
+        near(
+            o.p,
+            (-1.5, 1.5),
+            tol::<N>(),
+            &format!("{} first met", N::NAME),
+        );
+        near(o.v, (-3.0, 0.0), tol::<N>(), "first met: velocity");
+    }
+}
+
+#[test]
+fn a_fast_point_bounces_off_the_first_obstacle_on_its_path() {
+    first_met::<I16F16>();
+    first_met::<I32F32>();
+    first_met::<f64>();
+}
+
 #[test]
 fn overlapping_obstacles_and_a_trapped_point() {
     overlapping::<I16F16>();
