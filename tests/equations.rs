@@ -214,6 +214,44 @@ fn radius_law_fit<N: Real>() {
     }
 }
 
+/// Eq. (2)'s sampler is the inverse of the law's CDF: R(u) = (R_min^q + u (R_max^q -
+/// R_min^q))^(1/q) with q = p + 1 (R_min (R_max/R_min)^u for q = 0), at every u of a grid,
+/// for exponents on each side of -1 and at it.
+fn inverse_cdf<N: Real>(tol: f64) {
+    let (lo, hi) = (0.05f64, 0.8f64);
+    for (p, pn) in [("-2.0", -2.0), ("-1.0", -1.0), ("0.5", 0.5), ("2.0", 2.0)] {
+        let src = format!(
+            "{}\n[vortices.random]\nrate = 1.0\nradius_min = {lo}\nradius_max = {hi}\nsize_exponent = {p}\nv_max_min = 0.1\nv_max_max = 0.2\ngrowth_time = 0.1\ndecay_speed = 0.1\ndeath_speed = 0.01\n",
+            header(1)
+        );
+        let params = params::<N>(&src);
+        let r = params.random.as_ref().unwrap();
+        let q = pn + 1.0;
+        for k in 0..=64 {
+            let u = N::ratio(k.min(63) * 1024 + if k == 64 { 1023 } else { 0 }, 65536);
+            let uf = u.to_f64();
+            let want = if q == 0.0 {
+                lo * (hi / lo).powf(uf)
+            } else {
+                (lo.powf(q) + uf * (hi.powf(q) - lo.powf(q))).powf(1.0 / q)
+            };
+            let got = sample_radius(r, u).to_f64();
+            assert!(
+                (got - want).abs() <= tol * want,
+                "{} p={p} u={uf}: {got} vs {want}",
+                N::NAME
+            );
+        }
+    }
+}
+
+#[test]
+fn eq2_sampler_is_the_inverse_cdf() {
+    inverse_cdf::<I16F16>(2e-3);
+    inverse_cdf::<I32F32>(1e-6);
+    inverse_cdf::<f64>(1e-12);
+}
+
 #[test]
 fn eq2_birth_radii_follow_the_law_i16f16() {
     radius_law_fit::<I16F16>();

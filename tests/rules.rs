@@ -226,7 +226,84 @@ fn random_vortex_births_are_counted_and_numbered_in_order() {
         }
         total += r.vortex_births;
     }
-    // floor(75 * 0.02) = 1 a step, plus one more with probability 1/2: 50 to 100 in 50 steps,
-    // and the scripted vortex first.
-    assert!((51..=101).contains(&total), "{total}");
+    // floor(75 * 0.02) = 1 a step, plus one more with probability 1/2: 75 in 50 steps on
+    // average (standard deviation 3.5; within 4 of them here), and the scripted vortex first.
+    assert!((1 + 61..=1 + 89).contains(&total), "{total}");
+}
+
+/// Each random vortex's whole life: born growing with v_R = 0, its centre in the birth
+/// region, R in [radius_min, radius_max], v_max in [v_max_min, v_max_max), either sign;
+/// v_R = v_max k / n after k of n = round(Tc/dt) steps and v_max exactly at n; then R grows
+/// by v_s dt a step with v_R R kept, and it dies in the step v_R falls below the death speed.
+#[test]
+fn random_vortices_live_by_eqs_2_to_4() {
+    use kaen::state::Phase;
+    use std::collections::BTreeMap;
+    let src = format!(
+        "{}[vortices.random]\nrate = 50.0\nradius_min = 0.125\nradius_max = 0.375\nv_max_min = 0.25\nv_max_max = 0.5\ngrowth_time = 0.1\ndecay_speed = 0.5\ndeath_speed = 0.2\nregion = {{ x_min = 1.0, y_min = 0.5, x_max = 3.0, y_max = 1.5 }}\n",
+        header(200)
+    );
+    let mut e = engine::<I32F32>(&src);
+    // id -> (steps lived, R at birth, v_max, R and v_R R at the end of growth)
+    let mut seen: BTreeMap<u64, (u32, f64, f64, Option<(f64, f64)>)> = BTreeMap::new();
+    let (mut signs, mut deaths) = ([0u32; 2], 0u32);
+    let mut centres = Vec::new();
+    for _ in 0..200 {
+        let before: Vec<u64> = e.world.vortices.id.clone();
+        let r = e.step();
+        let v = &e.world.vortices;
+        let gone = before.iter().filter(|id| !v.id.contains(id)).count() as u32;
+        assert_eq!(gone, r.vortex_deaths, "deaths counted");
+        deaths += r.vortex_deaths;
+        for i in 0..v.len() {
+            let (radius, v_r, v_max) =
+                (v.radius[i].to_f64(), v.v_r[i].to_f64(), v.v_max[i].to_f64());
+            let entry = seen.entry(v.id[i]).or_insert_with(|| {
+                assert!((0.125..=0.375).contains(&radius) && (0.25..0.5).contains(&v_max));
+                // Born in the region, then moved once by the others' field (under 2 units/s).
+                let (x, y) = (v.x[i].to_f64(), v.y[i].to_f64());
+                let m = 0.04;
+                assert!(
+                    (1.0 - m..3.0 + m).contains(&x) && (0.5 - m..1.5 + m).contains(&y),
+                    "({x}, {y})"
+                );
+                centres.push((x, y));
+                signs[(v.sign[i] > 0) as usize] += 1;
+                (0, radius, v_max, None)
+            });
+            entry.0 += 1;
+            // Born with age 0 at the end of its first step; aged 1 a step after.
+            let k = v.age[i];
+            assert_eq!(k + 1, entry.0);
+            if k < 5 {
+                assert_eq!(v.phase[i], Phase::Growing);
+                assert_eq!(radius, entry.1, "R constant while growing");
+                assert!((v_r - v_max * k as f64 / 5.0).abs() < 1e-8, "k = {k}");
+            } else if k == 5 {
+                assert_eq!(
+                    (v.phase[i], v_r),
+                    (Phase::Decaying, v_max),
+                    "v_max at Tc exactly"
+                );
+                entry.3 = Some((radius, v_max * radius));
+            } else {
+                let (r5, gamma) = entry.3.unwrap();
+                let want_r = r5 + (k - 5) as f64 * 0.5 * 0.02;
+                assert!((radius - want_r).abs() < 1e-6, "R grows by v_s dt");
+                assert!((v_r * radius - gamma).abs() < 1e-6, "v_R R kept");
+                assert!(v_r >= 0.2, "alive at {v_r}: below the death speed it dies");
+            }
+        }
+    }
+    assert!(signs[0] > 10 && signs[1] > 10, "both signs: {signs:?}");
+    // Uniform in the region: the means near its centre (2, 1).
+    let n = centres.len() as f64;
+    let (mx, my) = centres
+        .iter()
+        .fold((0.0, 0.0), |a, c| (a.0 + c.0 / n, a.1 + c.1 / n));
+    assert!(
+        (mx - 2.0).abs() < 0.15 && (my - 1.0).abs() < 0.08,
+        "({mx}, {my}) of {n}"
+    );
+    assert!(deaths > 50, "{deaths} deaths");
 }
