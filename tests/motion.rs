@@ -352,3 +352,41 @@ fn the_field_view_holds_each_vortex_s_constants() {
         assert!((view.gamma[i].to_f64() - s * v_r * r).abs() < 1e-8, "{i}");
     }
 }
+
+/// `tail_cutoff = c` leaves each vortex's field out beyond c R: eq. (1) up to c R (the
+/// cut-off circle itself included), zero beyond; the scalar and best kernels alike.
+#[test]
+fn the_tail_cutoff_drops_the_field_beyond_c_r() {
+    use kaen::field::FieldView;
+    use kaen::num::vector::Kernels;
+    let mut e = engine::<I16F16>(&vortices(&[(2.0, 2.0, 0.5, 1)], ""));
+    e.step();
+    let v = &e.world.vortices;
+    for kernels in [Kernels::scalar(), Kernels::best()] {
+        let mut view = FieldView::<I16F16>::new();
+        view.build_with(v, Some(4), kernels);
+        // R = 0.25, c R = 1: v = v_R R / r = 0.125 / r along the tangent.
+        for (r, want) in [
+            (0.5, 0.25),
+            (1.0, 0.125),
+            (1.0 + 1.0 / 1024.0, 0.0),
+            (1.5, 0.0),
+        ] {
+            let (vx, vy) = view.velocity_at(
+                I16F16::ratio((2048.0 * (2.0 + r)) as i64, 2048),
+                I16F16::from_int(2),
+                None,
+            );
+            assert!(
+                vx.to_f64().abs() < 1e-4 && (vy.to_f64() - want).abs() < 1e-4,
+                "{kernels:?} r = {r}: ({}, {})",
+                vx.to_f64(),
+                vy.to_f64()
+            );
+        }
+        // Without the cut-off the tail goes on.
+        view.build_with(v, None, kernels);
+        let (_, vy) = view.velocity_at(I16F16::ratio(7, 2), I16F16::from_int(2), None);
+        assert!((vy.to_f64() - 0.125 / 1.5).abs() < 1e-4);
+    }
+}
