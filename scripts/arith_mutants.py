@@ -9,6 +9,8 @@ notices.
 
     scripts/arith_mutants.py [FILE ...]      default: the rule files of scripts/mutants.sh
     scripts/arith_mutants.py --list [FILE]   the mutants only
+    scripts/arith_mutants.py --retest LIST   only the mutants named in LIST (e.g. a copy of
+                                             an earlier arith.out/missed.txt)
 
 Rewrites (each type-correct, so a compile error is rare and counted as unviable):
     a.add(b) -> a.sub(b)      a.sub(b) -> a.add(b)      a.mul(b) -> a.add(b)
@@ -147,8 +149,15 @@ def sh(cmd, cwd, timeout=None):
 def main():
     args = sys.argv[1:]
     listing = "--list" in args
+    retest = None
+    if "--retest" in args:
+        i = args.index("--retest")
+        retest = set(open(args[i + 1]).read().splitlines())
+        del args[i : i + 2]
     files = [a for a in args if a != "--list"] or RULE_FILES
     all_mutants = [(f, *mutants(f)) for f in files]
+    if retest is not None:
+        all_mutants = [(f, t, [m for m in ms if m[3] in retest]) for f, t, ms in all_mutants]
     total = sum(len(m) for _, _, m in all_mutants)
     if listing:
         for _, _, ms in all_mutants:

@@ -498,3 +498,28 @@ fn eq6_7_10_rising_particle_i32f32() {
 fn eq6_7_10_rising_particle_f64() {
     rising::<f64>();
 }
+
+/// The sampler counts a saturation only where the inverse CDF's rounding put a radius
+/// outside [R_min, R_max] and it was brought back.
+#[test]
+fn eq2_sampler_counts_only_the_radii_it_clamps() {
+    use kaen::num::sat;
+    let src = format!(
+        "{}\n[vortices.random]\nrate = 1.0\nradius_min = 0.05\nradius_max = 0.8\nv_max_min = 0.1\nv_max_max = 0.2\ngrowth_time = 0.1\ndecay_speed = 0.1\ndeath_speed = 0.01\n",
+        header(1)
+    );
+    let params = params::<I32F32>(&src);
+    let r = params.random.as_ref().unwrap();
+    let mut clamped = 0;
+    let ((), count) = sat::isolate(|| {
+        for k in 0..1000 {
+            let got = sample_radius(r, I32F32::ratio(k, 1000));
+            clamped += (got == r.c.radius_min || got == r.c.radius_max) as u64;
+        }
+    });
+    assert!(
+        count <= clamped,
+        "{count} saturations, {clamped} radii at an end"
+    );
+    assert!(count < 10, "{count}");
+}

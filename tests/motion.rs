@@ -156,10 +156,14 @@ fn relaxation<N: Real>() {
         header(10)
     );
     let mut e = engine::<N>(&src);
-    let p0 = born(&mut e);
-    let (mut x, mut v) = ((p0[0][0], p0[0][1]), (p0[0][2], p0[0][3]));
-    for step in 0..5 {
-        e.step();
+    // Born at rest at (1, 1) in the first step, before that step's substeps.
+    let (mut x, mut v) = ((1.0, 1.0), (0.0, 0.0));
+    for step in 0..6 {
+        if step == 0 {
+            born(&mut e);
+        } else {
+            e.step();
+        }
         for _ in 0..4 {
             x = (x.0 + v.0 * 0.005, x.1 + v.1 * 0.005);
             v = (v.0 + (1.0 - v.0) / 4.0, v.1 + (0.5 - v.1) / 4.0);
@@ -388,5 +392,37 @@ fn the_tail_cutoff_drops_the_field_beyond_c_r() {
         view.build_with(v, None, kernels);
         let (_, vy) = view.velocity_at(I16F16::ratio(7, 2), I16F16::from_int(2), None);
         assert!((vy.to_f64() - 0.125 / 1.5).abs() < 1e-4);
+    }
+}
+
+/// Motion runs in parallel chunks of particles: each particle reads its own field value,
+/// whichever chunk it falls in (10^4 particles: three chunks).
+#[test]
+fn every_particle_reads_its_own_field_value_in_any_chunk() {
+    use kaen::particle::motion::{advance, Inputs};
+    let e = engine::<I32F32>(&format!("{}[particles]\nalpha = 1.0\n", header(1)));
+    let n = 10_000;
+    let mut ps = kaen::state::Particles::<I32F32>::new();
+    for i in 0..n {
+        ps.push(
+            i as u64,
+            kaen::scene::Kind::Flame,
+            I32F32::ONE,
+            I32F32::ONE,
+            I32F32::ONE,
+        );
+    }
+    let fx: Vec<I32F32> = (0..n).map(|i| I32F32::ratio(i as i64, n as i64)).collect();
+    let fy: Vec<I32F32> = fx.iter().map(|v| v.neg()).collect();
+    let inp = Inputs {
+        field: Some((&fx[..], &fy[..])),
+        sums: None,
+        heat: false,
+        force: false,
+    };
+    advance(&mut ps, &e.params.p, &e.params.motion, &inp, true);
+    for i in 0..n {
+        assert_eq!((ps.vx[i], ps.vy[i]), (fx[i], fy[i]), "particle {i}");
+        assert_eq!(ps.age[i], 1);
     }
 }

@@ -307,3 +307,33 @@ fn random_vortices_live_by_eqs_2_to_4() {
     );
     assert!(deaths > 50, "{deaths} deaths");
 }
+
+/// A decaying vortex dies only strictly below its death speed: v_R = v_R R / R reaches the
+/// death speed 0.125 exactly at R = 1 (it lives) and falls below it at R = 1.25 (it dies).
+#[test]
+fn a_vortex_at_its_death_speed_exactly_lives() {
+    // v_max 0.5 at R 0.25 (Γ = 0.125) after one step of growth; R grows by
+    // v_s dt = 12.5 * 0.02 = 0.25 a step: v_R = 0.25, 1/6, 0.125, 0.1.
+    let src = format!(
+        "{}[[vortices.scripted]]\nx = 2.0\ny = 2.0\nradius = 0.25\nv_max = 0.5\ngrowth_time = 0.02\ndecay_speed = 12.5\ndeath_speed = 0.125\n",
+        header(10)
+    );
+    let mut e = engine::<I32F32>(&src);
+    let mut speeds = Vec::new();
+    for _ in 0..6 {
+        let r = e.step();
+        let v = &e.world.vortices;
+        speeds.push((v.v_r.first().map(|s| s.to_f64()), r.vortex_deaths));
+    }
+    assert_eq!(
+        speeds,
+        vec![
+            (Some(0.0), 0),
+            (Some(0.5), 0),
+            (Some(0.25), 0),
+            (Some(I32F32::ratio(1, 6).to_f64()), 0),
+            (Some(0.125), 0),
+            (None, 1),
+        ]
+    );
+}

@@ -84,7 +84,7 @@ impl<N: Real> FieldView<N> {
             }
         }
         self.wide.clear();
-        if let Some(l) = N::LANES.filter(|_| !self.cutoff && kernels.avx512()) {
+        if let Some(l) = N::LANES.filter(|_| Self::wants_wide(self.cutoff, kernels)) {
             self.wide.build(
                 N::FRAC_BITS,
                 (l.raw)(&self.x),
@@ -94,6 +94,18 @@ impl<N: Real> FieldView<N> {
                 (l.raw)(&self.gamma),
             );
         }
+    }
+
+    /// Whether to lay the columns out for the vector kernel: 32-bit formats (checked by the
+    /// caller) without a cut-off, on a CPU that has the kernel. Both paths give the same
+    /// bits (tests/vector_kernels.rs), so this and [`Self::wide_ready`] decide speed only.
+    fn wants_wide(cutoff: bool, kernels: Kernels) -> bool {
+        !cutoff && kernels.avx512()
+    }
+
+    /// Whether the vector kernel's columns are there and current.
+    fn wide_ready(&self) -> bool {
+        !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len()
     }
 
     pub fn len(&self) -> usize {
@@ -108,13 +120,10 @@ impl<N: Real> FieldView<N> {
     /// bits; `None` where it does not apply or a pair needs the scalar rules).
     #[inline]
     fn vector_sum(&self, px: N, py: N, skip: Option<usize>) -> Option<(N, N)> {
-        if self.cutoff {
+        if !self.wide_ready() {
             return None;
         }
         let l = N::LANES?;
-        if self.wide.is_empty() || self.wide.len() != self.x.len() {
-            return None;
-        }
         let (ax, ay) = rankine_avx512::sum(&self.wide, (l.to_raw)(px), (l.to_raw)(py), skip)?;
         Some(((l.from_raw_sum)(ax), (l.from_raw_sum)(ay)))
     }
@@ -137,7 +146,7 @@ impl<N: Real> FieldView<N> {
         let mut i = 0;
         if let Some(l) = N::LANES {
             let (rx, ry) = ((l.raw)(xs), (l.raw)(ys));
-            if !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len() {
+            if self.wide_ready() {
                 while i + 8 <= n {
                     let px: &[i32; 8] = rx[i..i + 8].try_into().expect("eight");
                     let py: &[i32; 8] = ry[i..i + 8].try_into().expect("eight");
