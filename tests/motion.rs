@@ -344,7 +344,8 @@ fn vortices_feel_the_particles_buoyancy_only_when_asked() {
 fn the_field_view_holds_each_vortex_s_constants() {
     use kaen::field::FieldView;
     let mut view = FieldView::<I32F32>::new();
-    assert!(view.is_empty() && view.len() == 0);
+    assert!(view.is_empty());
+    assert_eq!(view.len(), 0);
     let mut e = engine::<I32F32>(&vortices(&[(1.0, 1.0, 0.5, 1), (3.0, 3.0, 0.75, -1)], ""));
     e.step();
     view.build(&e.world.vortices);
