@@ -245,7 +245,8 @@ fn random_vortices_live_by_eqs_2_to_4() {
     );
     let mut e = engine::<I32F32>(&src);
     // id -> (steps lived, R at birth, v_max, R and v_R R at the end of growth)
-    let mut seen: BTreeMap<u64, (u32, f64, f64, Option<(f64, f64)>)> = BTreeMap::new();
+    type Life = (u32, f64, f64, Option<(f64, f64)>);
+    let mut seen: BTreeMap<u64, Life> = BTreeMap::new();
     let (mut signs, mut deaths) = ([0u32; 2], 0u32);
     let mut centres = Vec::new();
     for _ in 0..200 {
