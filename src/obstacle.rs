@@ -12,9 +12,10 @@
 //!   infinite mass: the point takes the obstacle's velocity into account, the obstacle is
 //!   not affected).
 //!
-//! If the result is still inside some obstacle (overlapping obstacles), a few more rounds
-//! push it to the nearest surface; a point that cannot get out goes back where it started
-//! the step, and if that is inside too it is reported as trapped and its owner removes it.
+//! If the result is still inside some obstacle (overlapping obstacles, or a unit of rounding
+//! on a circle's normal), a few more rounds push it to the nearest surface; a point that
+//! cannot get out goes back where it started the step, and if that is inside too it is
+//! reported as trapped and its owner removes it.
 
 use crate::input::{Check, Conv, Convert, Rect, SceneError, Tab, Val};
 use crate::num::Real;
@@ -205,26 +206,11 @@ fn push_out<N: Real>(s: &Shape<N>, x: &mut N, y: &mut N, extra: N) -> (N, N) {
             }
         }
         Shape::Circle { .. } => {
+            // Rounding of the normal can leave the point a unit inside: `collide`'s next
+            // round pushes it again, by the depth left and a unit more.
             let dist = depth.add(extra);
             *x = x.add(nx.mul(dist));
             *y = y.add(ny.mul(dist));
-            // Rounding of the normal can leave it a unit inside: step outwards by units.
-            let unit = |n: N| {
-                if n > N::ZERO {
-                    N::EPS
-                } else if n < N::ZERO {
-                    N::EPS.neg()
-                } else {
-                    N::ZERO
-                }
-            };
-            let (ux, uy) = (unit(nx), unit(ny));
-            let mut k = 0;
-            while inside(s, *x, *y) && k < 64 {
-                *x = x.add(ux);
-                *y = y.add(uy);
-                k += 1;
-            }
         }
     }
     (nx, ny)
