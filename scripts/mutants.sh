@@ -3,6 +3,8 @@
 #
 #   scripts/mutants.sh            every rule file below
 #   scripts/mutants.sh FILE...    only these files
+#   MUTANTS_ITERATE=1 scripts/mutants.sh
+#                                 only what the last run did not catch (and what changed)
 #
 # Runs cargo-mutants (installed by this script if missing) against the tests of the rules,
 # with the golden-hash tests excluded, so a mutant counts as caught only if a test of the
@@ -47,13 +49,14 @@ for f in "${files[@]}"; do args+=(-f "$f"); done
 
 # The golden state and frame hashes and the committed figures' bytes are the last net, not
 # the test of a rule: a mutant only they catch counts as missed.
+[ -n "${MUTANTS_ITERATE:-}" ] && args+=(--iterate)
 status=0
 cargo mutants "${args[@]}" --profile mutants --jobs "${MUTANTS_JOBS:-2}" \
   --timeout "${MUTANTS_TIMEOUT:-120}" --baseline "${MUTANTS_BASELINE:-run}" --no-shuffle \
   -- "${RULE_TESTS[@]}" -- --skip golden || status=$?
 
 out=mutants.out
-caught=$(wc -l < "$out/caught.txt")
+caught=$(cat "$out/caught.txt" "$out"/previously_caught.txt 2>/dev/null | sort -u | wc -l)
 missed=$(wc -l < "$out/missed.txt")
 timeout=$(wc -l < "$out/timeout.txt")
 unviable=$(wc -l < "$out/unviable.txt")

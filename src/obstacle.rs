@@ -236,7 +236,7 @@ fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
     match *s {
         Shape::Box { x0, y0, x1, y1 } => {
             let (hx, hy) = (x1.sub(x0).mul_ratio(1, 2), y1.sub(y0).mul_ratio(1, 2));
-            // Bounding boxes first: most segments stop here.
+            // Bounding boxes first: most stop here, and none that enters after t = 1 passes.
             if a.0.max(b.0) <= hx.neg()
                 || a.0.min(b.0) >= hx
                 || a.1.max(b.1) <= hy.neg()
@@ -255,7 +255,7 @@ fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
             let (ex, xx) = slab(a.0, dx, hx)?;
             let (ey, xy) = slab(a.1, dy, hy)?;
             let (t_in, t_out) = (ex.max(ey), xx.min(xy));
-            if t_in >= t_out || t_in < N::ZERO || t_in > N::ONE {
+            if t_in >= t_out || t_in < N::ZERO {
                 return None;
             }
             let one = N::ONE;

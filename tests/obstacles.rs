@@ -170,6 +170,22 @@ fn tunnelling<N: Real>() {
     let o = run(&b, &b, (1.0, 1.5), (1.75, 1.5), (1.0, 0.0));
     near(o.p, (0.25, 1.5), tol::<N>(), "from the face");
     near(o.v, (-1.0, 0.0), tol::<N>(), "from the face: velocity");
+    // Straight at a face from each side, stopping short of it: left alone.
+    for (prev, p) in [
+        ((0.25, 1.5), (0.75, 1.5)),
+        ((2.75, 1.5), (2.25, 1.5)),
+        ((1.5, 0.25), (1.5, 0.75)),
+        ((1.5, 2.75), (1.5, 2.25)),
+    ] {
+        let o = run(&b, &b, prev, p, (1.0, 1.0));
+        near(
+            o.p,
+            p,
+            0.0,
+            &format!("{} short of the box, from {prev:?}", N::NAME),
+        );
+        near(o.v, (1.0, 1.0), 0.0, "short of the box: velocity");
+    }
     // A path that passes beside the box is left alone.
     let o = run(&b, &b, (0.5, 2.5), (2.5, 2.25), (1.0, 0.0));
     near(o.p, (2.5, 2.25), 0.0, "passing");

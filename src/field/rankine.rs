@@ -72,7 +72,7 @@ impl<N: Real> FieldView<N> {
         self.gamma.clear();
         for i in 0..v.len() {
             let r = v.radius[i];
-            let s = if v.sign[i] < 0 { N::ONE.neg() } else { N::ONE };
+            let s = N::from_int(v.sign[i].into());
             self.x.push(v.x[i]);
             self.y.push(v.y[i]);
             self.r2.push(r.mul(r));

@@ -67,7 +67,7 @@ pub fn remove_dead<N: Real>(
         }
         keep.push(alive);
     }
-    if d.total() > 0 {
+    if d.total() != 0 {
         ps.retain(keep);
     }
     d

@@ -295,7 +295,7 @@ pub fn grow_decay_die<N: Real>(v: &mut Vortices<N>, keep: &mut Vec<bool>) -> u32
         }
         keep.push(alive);
     }
-    if deaths > 0 {
+    if deaths != 0 {
         v.retain(keep);
     }
     deaths

@@ -72,7 +72,7 @@ pub fn advance<N: Real>(
         dead += !alive as u32;
         keep.push(alive);
     }
-    if dead > 0 {
+    if dead != 0 {
         v.retain(keep);
     }
     dead
