@@ -161,6 +161,18 @@ fn tunnelling<N: Real>() {
     );
     near(o.p, (0.5, 2.0 - 3.0 / 256.0), tol::<N>(), "grazing down");
     near(o.v, (-1.0, -0.5), tol::<N>(), "grazing down: velocity");
+    // Into the left face while drifting up inside the y range (the y slab's entry lies far
+    // behind, its quotient clamped at -2), three quarters across: reflected at the left
+    // face, not pushed out through the nearer right one.
+    let o = run(
+        &b,
+        &b,
+        (0.5, 1.5),
+        (1.75, 1.5 + 1.0 / 64.0),
+        (1.0, 0.015625),
+    );
+    near(o.p, (0.25, 1.5 + 1.0 / 64.0), tol::<N>(), "drifting");
+    near(o.v, (-1.0, 0.015625), tol::<N>(), "drifting: velocity");
     // Past a corner: inside the box's x range only after leaving its y range.
     let o = run(&b, &b, (0.5, 1.75), (1.25, 2.5), (1.0, 1.0));
     near(o.p, (1.25, 2.5), 0.0, "past the corner");
@@ -254,6 +266,31 @@ fn circle_bounce<N: Real>() {
     let o = run(&c, &c, (1.0, 2.0), (1.75, 2.25), (1.0, 0.5));
     assert!(!inside(&c[0], q(o.p.0), q(o.p.1)));
     assert!(o.v.0 < 0.0, "{}: {:?}", N::NAME, o.v);
+    // From the right and from above, along an axis: mirrored the same way.
+    let o = run(&c, &c, (3.0, 2.0), (2.25, 2.0), (-1.0, 0.0));
+    near(o.p, (2.75, 2.0), t, &format!("{} from the right", N::NAME));
+    near(o.v, (1.0, 0.0), t, "from the right: velocity");
+    let o = run(&c, &c, (2.0, 3.0), (2.0, 2.25), (0.0, -1.0));
+    near(o.p, (2.0, 2.75), t, &format!("{} from above", N::NAME));
+    near(o.v, (0.0, 1.0), t, "from above: velocity");
+    // Along a diagonal, radially: enters at distance 0.5 along it, the rest of the path
+    // and the velocity reversed.
+    let o = run(&c, &c, (1.375, 1.375), (1.75, 1.75), (1.0, 1.0));
+    let h = 0.5 / 2f64.sqrt();
+    // Local entry at -h, end at -0.25: the h - 0.25 beyond the surface mirrored.
+    let back = 2.0 - h - (h - 0.25);
+    near(
+        o.p,
+        (back, back),
+        t,
+        &format!("{} along a diagonal", N::NAME),
+    );
+    near(
+        o.v,
+        (-1.0, -1.0),
+        t,
+        &format!("{} along a diagonal: velocity", N::NAME),
+    );
     // Diagonally past it, inside its bounding square but clear of it: left alone.
     let o = run(&c, &c, (1.375, 2.25), (1.875, 2.75), (1.0, 1.0));
     near(
@@ -288,6 +325,70 @@ fn circle_bounce<N: Real>() {
     // |v| is kept by an elastic bounce.
     let speed = |v: (f64, f64)| (v.0 * v.0 + v.1 * v.1).sqrt();
     assert!((speed(o.v) - speed((1.0, 0.5))).abs() < t, "{:?}", o.v);
+}
+
+/// The elastic bounce off a static circle (centre c, radius r) in f64: the path from
+/// `prev` to `p` enters at the smaller root of |A + t D| = r, the rest of it and the
+/// velocity are mirrored in the tangent there.
+fn circle_ref(c: (f64, f64), r: f64, prev: (f64, f64), p: (f64, f64), v: (f64, f64)) -> [f64; 4] {
+    let a = (prev.0 - c.0, prev.1 - c.1);
+    let d = (p.0 - prev.0, p.1 - prev.1);
+    let (qa, qb, qc) = (
+        d.0 * d.0 + d.1 * d.1,
+        a.0 * d.0 + a.1 * d.1,
+        a.0 * a.0 + a.1 * a.1 - r * r,
+    );
+    let t = (-qb - (qb * qb - qa * qc).sqrt()) / qa;
+    assert!((0.0..=1.0).contains(&t), "the path enters: t = {t}");
+    let e = (a.0 + d.0 * t, a.1 + d.1 * t);
+    let n = (e.0 / r, e.1 / r);
+    let rest = (p.0 - c.0 - e.0, p.1 - c.1 - e.1);
+    let rn = rest.0 * n.0 + rest.1 * n.1;
+    let vn = v.0 * n.0 + v.1 * n.1;
+    [
+        c.0 + e.0 + rest.0 - 2.0 * rn * n.0,
+        c.1 + e.1 + rest.1 - 2.0 * rn * n.1,
+        v.0 - 2.0 * vn * n.0,
+        v.1 - 2.0 * vn * n.1,
+    ]
+}
+
+/// Paths into a circle from every side, none of them through its centre, against
+/// `circle_ref`.
+fn circle_paths<N: Real>() {
+    let c = [circle::<N>(2.0, 2.0, 0.5)];
+    let tol = if N::EPS.to_f64() > 1e-6 { 4e-3 } else { 1e-6 };
+    for (prev, p, v) in [
+        ((3.0, 2.125), (2.25, 2.0), (-1.0, -0.125)),
+        ((2.125, 3.0), (2.0, 2.25), (-0.25, -1.0)),
+        ((1.0, 1.75), (1.75, 2.0), (1.0, 0.25)),
+        ((1.875, 1.0), (2.125, 1.75), (0.25, 1.0)),
+        ((1.375, 1.5), (1.75, 1.875), (1.0, 1.0)),
+        ((2.75, 2.75), (2.25, 2.125), (-0.5, -0.625)),
+    ] {
+        let want = circle_ref((2.0, 2.0), 0.5, prev, p, v);
+        let o = run(&c, &c, prev, p, v);
+        assert!(o.free);
+        near(
+            o.p,
+            (want[0], want[1]),
+            tol,
+            &format!("{} from {prev:?}", N::NAME),
+        );
+        near(
+            o.v,
+            (want[2], want[3]),
+            tol,
+            &format!("{} from {prev:?}: velocity", N::NAME),
+        );
+    }
+}
+
+#[test]
+fn paths_into_a_circle_bounce_as_the_closed_form() {
+    circle_paths::<I16F16>();
+    circle_paths::<I32F32>();
+    circle_paths::<f64>();
 }
 
 #[test]
