@@ -199,7 +199,7 @@ fn push_out<N: Real>(s: &Shape<N>, x: &mut N, y: &mut N, extra: N) -> (N, N) {
                 *x = x0.sub(extra);
             } else if nx > N::ZERO {
                 *x = x1.add(extra);
-            } else if ny < N::ZERO {
+            } else if ny == N::ONE.neg() {
                 *y = y0.sub(extra);
             } else {
                 *y = y1.add(extra);
