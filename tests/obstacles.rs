@@ -520,6 +520,23 @@ fn moving_wall<N: Real>() {
         tol::<N>(),
         &format!("{} swept velocity", N::NAME),
     );
+    // Coming down by 1/2 a step onto a point sliding sideways: thrown down at 2u, the
+    // sideways speed kept.
+    let old = [rect::<N>(1.0, 2.5, 2.0, 3.5)];
+    let new = [rect::<N>(1.0, 2.0, 2.0, 3.0)];
+    let o = run(&old, &new, (1.5, 2.25), (1.5, 2.25), (0.5, 0.0));
+    near(
+        o.p,
+        (1.5, 1.75),
+        tol::<N>(),
+        &format!("{} under a falling box", N::NAME),
+    );
+    near(
+        o.v,
+        (0.5, -64.0),
+        tol::<N>(),
+        &format!("{} under a falling box: velocity", N::NAME),
+    );
     // Moving the other way (away from the point) it leaves the point alone.
     let o = run(&new, &old, (0.25, 1.5), (0.25, 1.5), (0.0, 0.0));
     near(o.p, (0.25, 1.5), 0.0, "wall moving away");
