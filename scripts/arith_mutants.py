@@ -137,7 +137,12 @@ def copy_tree(lab):
         if name in skip or name.startswith("mutants.out"):
             continue
         src, dst = os.path.join(ROOT, name), os.path.join(lab, name)
-        shutil.copytree(src, dst) if os.path.isdir(src) else shutil.copy2(src, dst)
+        # Fresh modification times: the lab's target must not take a copied file for one
+        # it has already built (the last mutant's build is newer than the original's).
+        if os.path.isdir(src):
+            shutil.copytree(src, dst, copy_function=shutil.copy)
+        else:
+            shutil.copy(src, dst)
 
 
 def sh(cmd, cwd, timeout=None):
