@@ -56,7 +56,12 @@ cargo mutants "${args[@]}" --profile mutants --jobs "${MUTANTS_JOBS:-2}" \
   -- "${RULE_TESTS[@]}" -- --skip golden || status=$?
 
 out=mutants.out
-caught=$(cat "$out/caught.txt" "$out"/previously_caught.txt 2>/dev/null | sort -u | wc -l)
+caught=$(wc -l < "$out/caught.txt")
+if [ -f "$out/previously_caught.txt" ]; then
+  # cargo-mutants lists the earlier runs' caught and unviable mutants together: the score
+  # below is this run's alone; a full run gives the files' score.
+  echo "mutants: $(wc -l < "$out/previously_caught.txt") caught or unviable in earlier runs, not re-run"
+fi
 missed=$(wc -l < "$out/missed.txt")
 timeout=$(wc -l < "$out/timeout.txt")
 unviable=$(wc -l < "$out/unviable.txt")

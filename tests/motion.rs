@@ -389,6 +389,18 @@ fn the_tail_cutoff_drops_the_field_beyond_c_r() {
                 vy.to_f64()
             );
         }
+        // Off the axes (3-4-5 offsets): the distance is |d|, not a sum of its parts.
+        for (dx, dy, inside) in [(0.375, 0.5, true), (0.6, 0.8, true), (0.625, 0.8125, false)] {
+            let at = |v: f64| I16F16::ratio((v * 65536.0) as i64, 65536);
+            let (vx, vy) = view.velocity_at(at(2.0 + dx), at(2.0 + dy), None);
+            let r: f64 = (dx * dx + dy * dy).sqrt();
+            let speed = (vx.to_f64().powi(2) + vy.to_f64().powi(2)).sqrt();
+            let want = if inside { 0.125 / r } else { 0.0 };
+            assert!(
+                (speed - want).abs() < 1e-3,
+                "{kernels:?} ({dx}, {dy}): {speed} vs {want}"
+            );
+        }
         // Without the cut-off the tail goes on.
         view.build_with(v, None, kernels);
         let (_, vy) = view.velocity_at(I16F16::ratio(7, 2), I16F16::from_int(2), None);
