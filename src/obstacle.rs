@@ -114,10 +114,18 @@ pub fn inside<N: Real>(s: &Shape<N>, x: N, y: N) -> bool {
     match *s {
         Shape::Box { x0, y0, x1, y1 } => x > x0 && x < x1 && y > y0 && y < y1,
         Shape::Circle {
-            x: cx, y: cy, r2, ..
+            x: cx,
+            y: cy,
+            r,
+            r2,
         } => {
             let dx = x.sub(cx);
             let dy = y.sub(cy);
+            // The bounding square first, as `entry` has it: far points never reach the
+            // squares, which would saturate (I16F16: beyond 181 units).
+            if dx.abs() >= r || dy.abs() >= r {
+                return false;
+            }
             dx.mul(dx).add(dy.mul(dy)) < r2
         }
     }
@@ -222,7 +230,7 @@ fn ratio<N: Real>(num: N, den: N) -> N {
     let two = N::from_int(2);
     if num.abs() <= den.abs().mul(two) {
         num.div(den)
-    } else if (num < N::ZERO) != (den < N::ZERO) {
+    } else if num.is_negative() != den.is_negative() {
         two.neg()
     } else {
         two
@@ -230,13 +238,14 @@ fn ratio<N: Real>(num: N, den: N) -> N {
 }
 
 /// Where the segment a -> b (in the frame of `s`, centred on the origin) first enters the
-/// shape, for a start strictly outside: (t, normal), with t in [0, 1].
+/// shape, for a start strictly outside: (t, normal), with t in [0, 1).
 fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
     let (dx, dy) = (b.0.sub(a.0), b.1.sub(a.1));
     match *s {
         Shape::Box { x0, y0, x1, y1 } => {
             let (hx, hy) = (x1.sub(x0).mul_ratio(1, 2), y1.sub(y0).mul_ratio(1, 2));
-            // Bounding boxes first: most stop here, and none that enters after t = 1 passes.
+            // Bounding boxes first: most stop here, and none that enters after t = 1 passes;
+            // nor does a path in the plane of a face, or beyond it, that does not cross it.
             if a.0.max(b.0) <= hx.neg()
                 || a.0.min(b.0) >= hx
                 || a.1.max(b.1) <= hy.neg()
@@ -244,28 +253,39 @@ fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
             {
                 return None;
             }
-            let slab = |p: N, d: N, h: N| -> Option<(N, N)> {
+            let slab = |p: N, d: N, h: N| -> (N, N) {
                 if d.is_zero() {
-                    return (p.abs() < h).then_some((N::from_int(-2), N::from_int(2)));
+                    // Strictly inside the slab all the way: the bounds check saw to that.
+                    return (N::from_int(-2), N::from_int(2));
                 }
                 let t1 = ratio(h.neg().sub(p), d);
                 let t2 = ratio(h.sub(p), d);
-                Some((t1.min(t2), t1.max(t2)))
+                (t1.min(t2), t1.max(t2))
             };
-            let (ex, xx) = slab(a.0, dx, hx)?;
-            let (ey, xy) = slab(a.1, dy, hy)?;
+            let (ex, xx) = slab(a.0, dx, hx);
+            let (ey, xy) = slab(a.1, dy, hy);
             let (t_in, t_out) = (ex.max(ey), xx.min(xy));
             if t_in >= t_out || t_in < N::ZERO {
                 return None;
             }
-            let one = N::ONE;
+            // The face entered opposes the motion across it, which is not 0: a slab with
+            // d = 0 gives -2, and t_in < 0 was turned away.
+            let against = |d: N| {
+                if d.is_negative() {
+                    N::ONE
+                } else {
+                    N::ONE.neg()
+                }
+            };
             Some(if ex >= ey {
-                (t_in, if dx > N::ZERO { one.neg() } else { one }, N::ZERO)
+                (t_in, against(dx), N::ZERO)
             } else {
-                (t_in, N::ZERO, if dy > N::ZERO { one.neg() } else { one })
+                (t_in, N::ZERO, against(dy))
             })
         }
         Shape::Circle { r, r2, .. } => {
+            // Bounding boxes first: besides being quick, they keep far points from the squares
+            // below, which would saturate (I16F16: beyond 181 units).
             if a.0.max(b.0) <= r.neg()
                 || a.0.min(b.0) >= r
                 || a.1.max(b.1) <= r.neg()
@@ -284,7 +304,8 @@ fn entry<N: Real>(s: &Shape<N>, a: (N, N), b: (N, N)) -> Option<(N, N, N)> {
                 return None; // misses, or moving away
             }
             let t = ratio(half_b.neg().sub(disc.sqrt()), aa);
-            if t < N::ZERO || t > N::ONE {
+            // A path that ends on the circle has not entered it: its surface is outside.
+            if t < N::ZERO || t >= N::ONE {
                 return None;
             }
             let (ex, ey) = (a.0.add(dx.mul(t)), a.1.add(dy.mul(t)));

@@ -245,6 +245,45 @@ fn surface<N: Real>() {
     let o = run(&[b], &[b], (0.5, 1.5), (1.0, 1.5), (1.0, 0.0));
     near(o.p, (1.0, 1.5), 0.0, "ends on the face");
     near(o.v, (1.0, 0.0), 0.0, "ends on the face: velocity");
+    // And one that ends exactly on a circle, radially in each quadrant, at a point of a
+    // 3-4-5 triangle off the bounding square (the radius 5/8: t = 1 exactly in every
+    // format): it has not entered, its velocity is its own.
+    let c = circle::<N>(2.0, 2.0, 0.625);
+    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+        let prev = (2.0 + 0.75 * sx, 2.0 + sy);
+        let p = (2.0 + 0.375 * sx, 2.0 + 0.5 * sy);
+        let v = (-0.375 * sx, -0.5 * sy);
+        let o = run(&[c], &[c], prev, p, v);
+        near(o.p, p, 0.0, &format!("ends on the circle at {p:?}"));
+        near(
+            o.v,
+            v,
+            0.0,
+            &format!("ends on the circle at {p:?}: velocity"),
+        );
+    }
+}
+
+/// Points far from an obstacle (I16F16: squares beyond 181 units saturate) pass it by
+/// without one saturation: the bounds check turns them away before any square.
+#[test]
+fn far_points_pass_an_obstacle_without_saturating() {
+    use kaen::num::sat;
+    let c = circle::<I16F16>(0.0, 0.0, 1.0);
+    let b = rect::<I16F16>(-1.0, -1.0, 1.0, 1.0);
+    for shape in [c, b] {
+        for (prev, p) in [
+            ((-200.0, 0.0), (-199.5, 0.0)),
+            ((200.0, 0.0), (199.5, 0.0)),
+            ((0.0, -200.0), (0.0, -199.5)),
+            ((0.0, 200.0), (0.0, 199.5)),
+        ] {
+            let (o, count) = sat::isolate(|| run(&[shape], &[shape], prev, p, (-1.0, 1.0)));
+            assert!(o.free);
+            near(o.p, p, 0.0, &format!("{p:?} passes by"));
+            assert_eq!(count, 0, "{p:?}: saturations");
+        }
+    }
 }
 
 #[test]

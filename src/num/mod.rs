@@ -105,6 +105,9 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn is_zero(self) -> bool {
         self == Self::ZERO
     }
+    fn is_negative(self) -> bool {
+        self < Self::ZERO
+    }
 
     /// Whether `other - self > w`, decided without rounding or saturating (fixed formats)
     /// or in f64 (the reference; the caller allows for its rounding). Not a rule of the
