@@ -50,20 +50,23 @@ fn edges<N: Real>() {
             ("flame", "2.0", &format!("-{out}")),
             ("flame", "2.0", far),
             ("smoke", "2.0", far),
+            // Beyond a side at the height of the top edge: a side's death, not the top's.
+            ("flame", &format!("-{out}"), "4.0"),
+            ("smoke", far, "4.0"),
         ],
     );
     let mut e = engine::<N>(&src);
     for step in 1..=10u32 {
         let r = step_balanced(&mut e);
-        assert_eq!(r.particle_births, 11, "{}", N::NAME);
-        // Three leave by a side or the bottom, one flame and one smoke through the top.
+        assert_eq!(r.particle_births, 13, "{}", N::NAME);
+        // Five leave by a side or the bottom, one flame and one smoke through the top.
         assert_eq!(
             (r.deaths.edge, r.deaths.top_flame, r.deaths.top_smoke),
-            (3, 1, 1),
+            (5, 1, 1),
             "{}",
             N::NAME
         );
-        assert_eq!(r.particle_deaths, 5);
+        assert_eq!(r.particle_deaths, 7);
         // The six born exactly on an edge or a corner stay.
         assert_eq!(e.world.particles.len() as u32, 6 * step, "{}", N::NAME);
     }
