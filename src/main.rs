@@ -126,10 +126,22 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
+    /// Where two runs part: the first step whose state hash differs in their stats.csv, the
+    /// state components that differ there and the statistics that differ most (exit
+    /// status 0 if the runs are identical, 1 if not).
+    Diff {
+        /// The first run's output folder.
+        run_a: PathBuf,
+        /// The second run's output folder.
+        run_b: PathBuf,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
         common: Common,
+        /// The hash the run must end with: exit status 1 and one line if it does not.
+        #[arg(long, value_name = "HEX")]
+        expect: Option<String>,
     },
 }
 
@@ -237,7 +249,8 @@ fn main() -> ExitCode {
             force,
             progress: !quiet,
         }),
-        Cmd::Hash { common } => hash(&common),
+        Cmd::Diff { run_a, run_b } => diff(&run_a, &run_b),
+        Cmd::Hash { common, expect } => hash(&common, expect.as_deref()),
     }
 }
 
@@ -300,7 +313,18 @@ fn run(common: &Common, out: Option<PathBuf>, explain: bool, quiet: bool, force:
         progress: !quiet,
         force,
     };
+    run::interrupt::install();
     match run::run(&sc, &opts) {
+        Ok(r) if r.interrupted.is_some() => {
+            println!(
+                "{}: interrupted after step {} of {}; outputs (summary.json: \"interrupted\": true) in {}",
+                sc.name,
+                r.summary["last_step"],
+                sc.steps,
+                out.display()
+            );
+            ExitCode::from(r.interrupted.unwrap_or(130))
+        }
         Ok(r) => {
             println!(
                 "{}: {} steps in {}, final hash {}, {} saturations; outputs in {}",
@@ -402,13 +426,22 @@ fn scaling(ladder: &str, out: Option<PathBuf>, force: bool) -> ExitCode {
     }
 }
 
-/// `kaen hash`: the final state hash.
-fn hash(common: &Common) -> ExitCode {
+/// `kaen hash`: the final state hash; with `--expect`, whether it is the one expected.
+fn hash(common: &Common, expect: Option<&str>) -> ExitCode {
+    let want = match expect.map(parse_hash).transpose() {
+        Ok(w) => w,
+        Err(msg) => return cli_error(&common.scene, "expect", &msg),
+    };
     let sc = match load(common) {
         Ok(s) => s,
         Err(code) => return code,
     };
     match run::hash_only(&sc) {
+        Ok(h) if want.is_some_and(|w| w != h) => {
+            let (got, want) = (kaen::hash::hex(h), kaen::hash::hex(want.unwrap_or(0)));
+            eprintln!("{}: final hash {got}, expected {want}", common.scene);
+            ExitCode::from(1)
+        }
         Ok(h) => {
             println!("{}", kaen::hash::hex(h));
             ExitCode::SUCCESS
@@ -418,4 +451,29 @@ fn hash(common: &Common) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `kaen diff`: where two runs part.
+fn diff(a: &std::path::Path, b: &std::path::Path) -> ExitCode {
+    match run::diff::diff(a, b) {
+        Ok(o) => {
+            print!("{}", run::diff::describe(&o));
+            match o {
+                run::diff::Outcome::Identical { .. } => ExitCode::SUCCESS,
+                run::diff::Outcome::Differ(_) => ExitCode::from(1),
+            }
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// A state hash as `kaen hash` prints it: 16 hex digits.
+fn parse_hash(s: &str) -> Result<u64, String> {
+    let ok = s.len() == 16 && s.bytes().all(|b| b.is_ascii_hexdigit());
+    ok.then(|| u64::from_str_radix(s, 16).ok())
+        .flatten()
+        .ok_or_else(|| format!("`{s}` is not a state hash (16 hex digits)"))
 }

@@ -37,11 +37,11 @@ fn run_writes_every_output() {
     let mut lines = stats.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,fuel_unburnt,fuel_burning,fuel_extinguished,fuel_left,fuel_temp_min,fuel_temp_mean,fuel_temp_max,fuel_front,left_top_flame,left_top_smoke,left_edge,died_cold,died_old,trapped,became_smoke,hash"
+        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,fuel_unburnt,fuel_burning,fuel_extinguished,fuel_left,fuel_temp_min,fuel_temp_mean,fuel_temp_max,fuel_front,left_top_flame,left_top_smoke,left_edge,died_cold,died_old,trapped,became_smoke,hash,hash_particles,hash_vortices,hash_fuel,hash_rng"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 30);
-    let last_hash = rows[29].rsplit(',').next().unwrap();
+    let last_hash = rows[29].split(',').nth(28).unwrap();
     assert_eq!(last_hash.len(), 16);
     let radius = std::fs::read_to_string(out.join("radius.csv")).unwrap();
     assert!(radius.starts_with("step,r_lo,r_hi,alive,born\n"));

@@ -2,6 +2,7 @@
 //! out. Everything is written into `<out>.partial-<pid>` and moved into place only when the
 //! run has finished, so a failed run never leaves a half-written output directory.
 
+mod csvfile;
 pub mod plot;
 mod progress;
 pub mod radius_law;
@@ -52,6 +53,9 @@ pub struct RunResult {
     pub final_hash: u64,
     pub saturations: u64,
     pub summary: serde_json::Value,
+    /// The exit status of the signal that stopped the run early (130 SIGINT, 143 SIGTERM);
+    /// its outputs are whole up to the last step done, and summary.json says so.
+    pub interrupted: Option<u8>,
 }
 
 fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
@@ -147,7 +151,13 @@ fn write_run<N: Real>(
     };
     let bar = Progress::new(&scene.name, steps, progress);
     let started = Instant::now();
+    let mut interrupted = None;
     for _ in 0..steps {
+        // Between steps: a signal stops the run with every output at a whole step.
+        interrupted = interrupt::requested();
+        if interrupted.is_some() {
+            break;
+        }
         if let Some(f) = &mut frames {
             f.exposure.before_step(&eng.world);
         }
@@ -166,7 +176,8 @@ fn write_run<N: Real>(
         ridge_profile(&plots_dir, scene, f)?;
     }
     let fitted = draw_figures(&plots_dir, &eng, &rec)?;
-    let summary = summary(scene, &eng, &rec, frames.as_ref(), fitted, wall);
+    let mut summary = summary(scene, &eng, &rec, frames.as_ref(), fitted, wall);
+    summary["interrupted"] = interrupted.is_some().into();
     let sum_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).map_err(io(&sum_path))?;
     std::fs::write(&sum_path, text + "\n").map_err(io(&sum_path))?;
@@ -174,6 +185,7 @@ fn write_run<N: Real>(
         final_hash: eng.world.hash(),
         saturations: eng.saturations,
         summary,
+        interrupted,
     })
 }
 
@@ -296,6 +308,7 @@ fn summary<N: Real>(
         "seed": scene.seed,
         "numeric": N::NAME,
         "steps": eng.params.steps,
+        "last_step": eng.world.step,
         "dt": scene.dt.d.to_string(),
         "substeps": scene.substeps,
         "approximations": scene.approx,
@@ -321,8 +334,10 @@ fn summary<N: Real>(
     })
 }
 
+pub mod diff;
 mod figures;
 pub mod frames;
+pub mod interrupt;
 pub mod outdir;
 pub mod paper;
 pub mod scaling;

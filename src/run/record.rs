@@ -2,6 +2,7 @@
 //! series its figures are drawn from. Opened before the first step, fed after each, flushed
 //! at the end.
 
+use super::csvfile::Csv;
 use super::figures::{self, Series};
 use super::stats::{self, fuel_rows, radius_counts, StatsRow};
 use super::stats::{FUEL_HEADER, RADIUS_HEADER, SATURATIONS_HEADER, STATS_HEADER};
@@ -10,35 +11,7 @@ use super::RunError;
 use crate::num::Real;
 use crate::scene::params::Params;
 use crate::step::{Engine, Pass, StepReport};
-use std::fs::File;
-use std::path::{Path, PathBuf};
-
-/// A CSV file being written, with its path for messages.
-struct Csv {
-    path: PathBuf,
-    w: csv::Writer<File>,
-}
-
-impl Csv {
-    fn create(path: PathBuf, header: &[&str]) -> Result<Csv, RunError> {
-        let io = |e: csv::Error| RunError::Io(format!("{}: {e}", path.display()));
-        let mut w = csv::Writer::from_path(&path).map_err(io)?;
-        w.write_record(header).map_err(io)?;
-        Ok(Csv { path, w })
-    }
-
-    fn row<I: IntoIterator<Item = T>, T: AsRef<[u8]>>(&mut self, r: I) -> Result<(), RunError> {
-        self.w
-            .write_record(r)
-            .map_err(|e| RunError::Io(format!("{}: {e}", self.path.display())))
-    }
-
-    fn flush(&mut self) -> Result<(), RunError> {
-        self.w
-            .flush()
-            .map_err(|e| RunError::Io(format!("{}: {e}", self.path.display())))
-    }
-}
+use std::path::Path;
 
 pub struct Recorder<N: Real> {
     stats: Csv,
@@ -109,7 +82,9 @@ impl<N: Real> Recorder<N> {
         }
         self.traces.record(w)?;
         self.series.push(&row);
-        self.saturations_step(eng)
+        self.saturations_step(eng)?;
+        // Every file ends at this step's last row, whatever stops the run next.
+        self.flush()
     }
 
     /// A row of saturations.csv for each pass that saturated in this step.

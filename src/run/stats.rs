@@ -5,10 +5,10 @@ use crate::hash::hex;
 use crate::num::Real;
 use crate::scene::params::Params;
 use crate::scene::Kind;
-use crate::state::World;
+use crate::state::{ComponentHashes, World};
 use crate::step::StepReport;
 
-pub const STATS_HEADER: [&str; 29] = [
+pub const STATS_HEADER: [&str; 33] = [
     "step",
     "time",
     "vortices",
@@ -38,6 +38,10 @@ pub const STATS_HEADER: [&str; 29] = [
     "trapped",
     "became_smoke",
     "hash",
+    "hash_particles",
+    "hash_vortices",
+    "hash_fuel",
+    "hash_rng",
 ];
 
 pub const FUEL_HEADER: [&str; 7] = ["step", "cell", "x", "y", "state", "fuel", "temp"];
@@ -61,6 +65,8 @@ pub struct StatsRow {
     pub temp_max: f64,
     pub fuel: FuelStats,
     pub hash: u64,
+    /// The same state by component (`kaen diff` says which parted).
+    pub parts: ComponentHashes,
 }
 
 /// The fuel cells of all regions. `front` is the largest x (world) of a cell that has caught
@@ -153,6 +159,7 @@ impl StatsRow {
             temp_max,
             fuel: FuelStats::of(w, p),
             hash: w.hash(),
+            parts: w.component_hashes(),
         }
     }
 
@@ -188,6 +195,10 @@ impl StatsRow {
             r.trapped.to_string(),
             r.became_smoke.to_string(),
             hex(self.hash),
+            hex(self.parts.particles),
+            hex(self.parts.vortices),
+            hex(self.parts.fuel),
+            hex(self.parts.rng),
         ]
     }
 }

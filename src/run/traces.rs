@@ -1,14 +1,14 @@
 //! `trace_particles.csv` and `trace_vortices.csv` for the ids a scene names, and the series
 //! of the first few traced ids for their plots.
 
+use super::csvfile::Csv;
 use super::stats::fmt;
 use super::RunError;
 use crate::num::Real;
 use crate::scene::{Kind, OutputOpts, Trace};
 use crate::state::{Phase, World};
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Plots are drawn for at most this many traced ids of each kind.
 const PLOTTED: usize = 6;
@@ -30,11 +30,6 @@ pub struct VortexTrace {
     pub fixed: bool,
     /// (step, v_R, R)
     pub points: Vec<(u64, f64, f64)>,
-}
-
-struct Out {
-    w: csv::Writer<File>,
-    path: PathBuf,
 }
 
 impl VortexTrace {
@@ -63,27 +58,14 @@ impl VortexTrace {
 pub struct Traces {
     sel_p: Trace,
     sel_v: Trace,
-    p_out: Option<Out>,
-    v_out: Option<Out>,
+    p_out: Option<Csv>,
+    v_out: Option<Csv>,
     pub particles: BTreeMap<u64, ParticleTrace>,
     pub vortices: BTreeMap<u64, VortexTrace>,
 }
 
-fn open(dir: &Path, name: &str, header: &[&str]) -> Result<Out, RunError> {
-    let path = dir.join(name);
-    let mut w = csv::Writer::from_path(&path)
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
-    w.write_record(header)
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
-    Ok(Out { w, path })
-}
-
-impl Out {
-    fn row(&mut self, r: &[String]) -> Result<(), RunError> {
-        self.w
-            .write_record(r)
-            .map_err(|e| RunError::Io(format!("{}: {e}", self.path.display())))
-    }
+fn open(dir: &Path, name: &str, header: &[&str]) -> Result<Csv, RunError> {
+    Csv::create(dir.join(name), header)
 }
 
 impl Traces {
@@ -175,9 +157,7 @@ impl Traces {
 
     pub fn flush(&mut self) -> Result<(), RunError> {
         for out in [&mut self.p_out, &mut self.v_out].into_iter().flatten() {
-            out.w
-                .flush()
-                .map_err(|e| RunError::Io(format!("{}: {e}", out.path.display())))?;
+            out.flush()?;
         }
         Ok(())
     }

@@ -58,6 +58,61 @@ impl<N: Real> World<N> {
     }
 }
 
+/// The state hash split by component, for finding what made two runs part (`kaen diff`):
+/// each covers its part of what [`World::hash`] covers, which stays the one hash of record.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ComponentHashes {
+    /// Every field of every particle and the next particle id.
+    pub particles: u64,
+    /// Every field of every vortex and the next vortex id.
+    pub vortices: u64,
+    /// Every fuel region's cells.
+    pub fuel: u64,
+    /// The position of every random stream.
+    pub rng: u64,
+}
+
+impl ComponentHashes {
+    pub const NAMES: [&'static str; 4] = ["particles", "vortices", "fuel", "rng"];
+
+    pub fn values(&self) -> [u64; 4] {
+        [self.particles, self.vortices, self.fuel, self.rng]
+    }
+}
+
+impl<N: Real> World<N> {
+    pub fn component_hashes(&self) -> ComponentHashes {
+        let of = |f: &dyn Fn(&mut StateHasher)| {
+            let mut h = StateHasher::new();
+            f(&mut h);
+            h.finish()
+        };
+        ComponentHashes {
+            particles: of(&|h| {
+                h.write_u64(self.next_particle_id);
+                self.particles.hash_into(h);
+            }),
+            vortices: of(&|h| {
+                h.write_u64(self.next_vortex_id);
+                self.vortices.hash_into(h);
+            }),
+            fuel: of(&|h| {
+                h.write_len(self.fuels.len());
+                for f in &self.fuels {
+                    f.hash_into(h);
+                }
+            }),
+            rng: of(&|h| {
+                self.birth_rng.hash_into(h);
+                h.write_len(self.source_rngs.len());
+                for r in self.source_rngs.iter().chain(&self.fuel_rngs) {
+                    r.hash_into(h);
+                }
+            }),
+        }
+    }
+}
+
 pub fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
     h.write_len(v.len());
     for x in v {
