@@ -23,3 +23,13 @@ pub mod scene;
 pub mod state;
 pub mod step;
 pub mod vortex;
+
+/// The git commit the binary was built from ("unknown" outside a git checkout).
+pub const GIT_COMMIT: &str = env!("KAEN_GIT_COMMIT");
+/// `kaen --version`: the crate's version and the commit.
+pub const VERSION_LONG: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("KAEN_GIT_COMMIT"),
+    ")"
+);

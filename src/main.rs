@@ -10,7 +10,7 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "kaen",
-    version,
+    version = kaen::VERSION_LONG,
     about = "Deterministic fixed-point flames and smoke from particles and a vortex field"
 )]
 struct Cli {

@@ -22,7 +22,7 @@ use crate::num::Real;
 use crate::path;
 
 /// An obstacle's body as the scene gives it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub enum Body<V> {
     Box(Rect<V>),
     Circle { x: V, y: V, radius: V },

@@ -10,6 +10,11 @@ fn kaen(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().unwrap()
 }
 
+/// The thread count summary.json records at its top level.
+fn rayon_threads(summary: &serde_json::Value) -> u64 {
+    summary["threads"].as_u64().unwrap()
+}
+
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("kaen-cli-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -59,6 +64,50 @@ fn run_writes_every_output() {
     assert_eq!(summary["final_hash"].as_str().unwrap(), last_hash);
     assert_eq!(summary["numeric"], "I16F16");
     assert!(summary["pass_seconds"]["neighbours"].is_number());
+    // Provenance: the layout's version, the binary, the machine, the command line, and the
+    // scene as it ran, defaults filled in (D1 was not given: it is D), decimals exact.
+    assert_eq!(summary["schema_version"], 2);
+    assert_eq!(summary["interrupted"], false);
+    assert_eq!(summary["last_step"], 30);
+    let prov = &summary["provenance"];
+    let commit = prov["git_commit"].as_str().unwrap();
+    assert!(
+        commit == "unknown"
+            || (commit.len() == 40 && commit.bytes().all(|b| b.is_ascii_hexdigit()))
+    );
+    assert_eq!(commit, kaen::GIT_COMMIT);
+    assert!(prov["rustc"].as_str().unwrap().starts_with("rustc "));
+    for key in ["cpu", "arch", "kernels", "kaen_version"] {
+        assert!(!prov[key].as_str().unwrap().is_empty(), "{key}");
+    }
+    assert_eq!(prov["threads"].as_u64(), Some(rayon_threads(&summary)));
+    let argv: Vec<&str> = prov["command_line"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        &argv[1..],
+        [
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet"
+        ]
+    );
+    let sc = &summary["scene_resolved"];
+    assert_eq!(
+        (sc["seed"].as_u64(), sc["steps"].as_u64()),
+        (Some(5), Some(30))
+    );
+    assert_eq!(sc["particles"]["beta"], "0.01");
+    assert_eq!(sc["particles"]["d1"], "0.1");
+    assert_eq!(sc["numeric"], "I16F16");
+    assert_eq!(sc["sources"][0]["kind"], "flame");
+    let version = kaen(&["--version"]);
+    assert!(String::from_utf8_lossy(&version.stdout).contains(kaen::GIT_COMMIT));
     for plot in [
         "counts.png",
         "temperature.png",

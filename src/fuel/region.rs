@@ -11,6 +11,7 @@ crate::section! {
         pub name: String,
         /// The key of the region's table, and its place, for messages.
         pub key: String,
+        #[serde(skip)]
         pub loc: Loc,
         pub cell: V,
         pub fuel: u32,

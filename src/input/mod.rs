@@ -212,6 +212,13 @@ impl Convert for Val {
     }
 }
 
+/// A scene value in summary.json's resolved scene: its exact decimal (defaults included).
+impl serde::Serialize for Val {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.d.serialize(s)
+    }
+}
+
 impl Val {
     /// The value, exactly.
     pub fn exact(&self) -> Q {
@@ -221,7 +228,7 @@ impl Val {
 
 /// A scene value that only enters derived constants: kept exact in every stage (so no rule
 /// reads it rounded).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Exact(pub Val);
 
 impl Convert for Exact {
@@ -280,7 +287,7 @@ macro_rules! section {
         $( $(#[$fm:meta])* pub $f:ident : $t:ty ),* $(,)?
     }) => {
         $(#[$m])*
-        #[derive(Clone, Debug, PartialEq)]
+        #[derive(Clone, Debug, PartialEq, serde::Serialize)]
         pub struct $name<V> { $( $(#[$fm])* pub $f: $t ),* }
 
         impl $crate::input::Convert for $name<$crate::input::Val> {

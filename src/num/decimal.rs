@@ -22,6 +22,13 @@ impl fmt::Debug for Decimal {
     }
 }
 
+/// As its exact decimal text (a JSON number would be read back as a binary float).
+impl serde::Serialize for Decimal {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 impl fmt::Display for Decimal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.scale == 0 {

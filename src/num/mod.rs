@@ -190,6 +190,13 @@ macro_rules! __numeric_enum {
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
         pub enum Numeric { $($v),* }
 
+        /// As scene files name it.
+        impl serde::Serialize for Numeric {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.name())
+            }
+        }
+
         impl Numeric {
             /// Every format, in the list's order.
             pub const ALL: [Numeric; [$(Numeric::$v),*].len()] = [$(Numeric::$v),*];

@@ -12,7 +12,7 @@ use crate::state::{Kind, World};
 pub const MAX_RATE_PER_STEP: i64 = 1_000_000;
 
 /// Where a source emits.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub enum SourceShape<V> {
     /// At (x, y), with a uniform square jitter of half-width `jitter`.
     Point { x: V, y: V, jitter: V },

@@ -10,7 +10,7 @@ use crate::num::Decimal;
 pub const MAX_PX: i64 = 4096;
 
 /// What the scene asks of the renderer, converted once.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RenderOpts {
     /// A frame every `every` steps.
     pub every: u64,

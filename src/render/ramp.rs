@@ -3,7 +3,7 @@
 /// (intensity, r, g, b) stops, increasing in intensity, the first at 0 and the last at 65535.
 pub type Stops = &'static [(u32, u8, u8, u8)];
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct Ramp {
     pub name: &'static str,
     pub stops: Stops,

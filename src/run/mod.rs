@@ -279,6 +279,10 @@ fn constants_json<N: Real>(p: &Params<N>) -> serde_json::Value {
         .collect()
 }
 
+/// summary.json's layout version: 2 added schema_version, provenance, scene_resolved,
+/// interrupted and last_step.
+pub const SUMMARY_SCHEMA: u32 = 2;
+
 /// summary.json.
 fn summary<N: Real>(
     scene: &Scene,
@@ -303,6 +307,7 @@ fn summary<N: Real>(
         .map(|(p, _)| (p.name().to_string(), eng.pass_saturations[p.index()].into()))
         .collect();
     serde_json::json!({
+        "schema_version": SUMMARY_SCHEMA,
         "scene": scene.name,
         "file": scene.file,
         "seed": scene.seed,
@@ -331,6 +336,8 @@ fn summary<N: Real>(
         "pass_seconds": pass_seconds,
         "frames": frames.map(|f| f.hashes.iter().map(|(s, h)| serde_json::json!({"step": s, "hash": hex(*h)})).collect::<Vec<_>>()).unwrap_or_default(),
         "wall_seconds": wall,
+        "provenance": provenance::provenance(eng.kernels.name()),
+        "scene_resolved": serde_json::to_value(scene).unwrap_or_default(),
     })
 }
 
@@ -340,5 +347,6 @@ pub mod frames;
 pub mod interrupt;
 pub mod outdir;
 pub mod paper;
+mod provenance;
 pub mod scaling;
 pub mod study;

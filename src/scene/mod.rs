@@ -31,7 +31,7 @@ use crate::render::RenderOpts;
 use crate::vortex::VortexConsts;
 
 /// A checked scene: every section as its rule declares it, in exact decimals.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Scene {
     /// The file it came from (for messages).
     pub file: String,

@@ -7,7 +7,7 @@ use crate::num::Real;
 const MAX_BINS: i64 = 1000;
 
 /// Which ids to trace.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Trace {
     None,
     All,

@@ -103,7 +103,8 @@ impl<N: Real> Particles<N> {
 }
 
 /// A particle's kind.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Kind {
     Flame = 0,
     Smoke = 1,

@@ -70,7 +70,7 @@ impl RandomVortices<Val> {
 }
 
 /// A scripted vortex's life.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub enum VortexMode<V> {
     /// Constant radius and speed for ever.
     Fixed { v_r: V },
