@@ -62,10 +62,11 @@ enum Cmd {
     Render {
         #[command(flatten)]
         common: Common,
-        /// The step of the frame.
+        /// The step of the frame: at most the scene's steps (or --steps).
         #[arg(long)]
         step: u64,
-        /// The PNG to write (default: runs/<scene name>/frame_<step>.png).
+        /// The PNG to write, ending in .png (default: runs/<scene name>/frame_NNNNN.png, the
+        /// step in five digits).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Replace an existing output that kaen did not write (never `/`, the home folder,
@@ -81,6 +82,9 @@ enum Cmd {
         /// Output directory (default: runs/<scene name>-accuracy).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Steps of each run (overrides the ladder's `steps`).
+        #[arg(long)]
+        steps: Option<u64>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -97,6 +101,12 @@ enum Cmd {
         /// Output directory (default: runs/<scene name>-scaling).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Steps timed at each point (overrides the ladder's `steps`).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         /// Replace an existing output that kaen did not write (never `/`, the home folder,
         /// the working directory or a folder above it, or one that holds the input).
         #[arg(long)]
@@ -200,15 +210,7 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
         })?;
     }
     warn_imprecise(&sc);
-    if let Some(t) = c.threads {
-        if t == 0 || t > 1024 {
-            return Err(cli_error(&c.scene, "threads", "must lie in [1, 1024]"));
-        }
-        // The global pool can be built once per process; the CLI builds it here first.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global();
-    }
+    set_threads(&c.scene, c.threads)?;
     Ok(sc)
 }
 
@@ -230,10 +232,17 @@ fn main() -> ExitCode {
         Cmd::Accuracy {
             ladder,
             out,
+            steps,
             threads,
             force,
-        } => accuracy(&ladder, out, threads, force),
-        Cmd::Scaling { ladder, out, force } => scaling(&ladder, out, force),
+        } => accuracy(&ladder, out, steps, threads, force),
+        Cmd::Scaling {
+            ladder,
+            out,
+            steps,
+            threads,
+            force,
+        } => scaling(&ladder, out, steps, threads, force),
         Cmd::Figures {
             out,
             only,
@@ -347,9 +356,16 @@ fn render(common: &Common, step: u64, out: Option<PathBuf>, force: bool) -> Exit
         Ok(s) => s,
         Err(code) => return code,
     };
-    if step == 0 || step > scene::MAX_STEPS as u64 {
-        let msg = format!("{step} must lie in [1, {}]", scene::MAX_STEPS);
+    if step == 0 || step > sc.steps {
+        let msg = format!("{step} must lie in [1, {}] (the scene's steps)", sc.steps);
         return cli_error(&common.scene, "step", &msg);
+    }
+    if let Some(o) = out
+        .as_ref()
+        .filter(|o| o.extension().is_none_or(|e| e != "png"))
+    {
+        let msg = format!("{}: a frame is written as PNG: name it .png", o.display());
+        return cli_error(&common.scene, "out", &msg);
     }
     let out = out.unwrap_or_else(|| {
         PathBuf::from("runs")
@@ -370,18 +386,44 @@ fn render(common: &Common, step: u64, out: Option<PathBuf>, force: bool) -> Exit
     }
 }
 
-/// `kaen accuracy`: the error-versus-time table.
-fn accuracy(ladder: &str, out: Option<PathBuf>, threads: Option<usize>, force: bool) -> ExitCode {
+/// `--threads`: builds the global pool (once per process: the CLI does it first).
+fn set_threads(file: &str, threads: Option<usize>) -> Result<(), ExitCode> {
     if let Some(t) = threads {
         if t == 0 || t > 1024 {
-            return cli_error(ladder, "threads", "must lie in [1, 1024]");
+            return Err(cli_error(file, "threads", "must lie in [1, 1024]"));
         }
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global();
     }
-    match kaen::run::study::accuracy_study(ladder, out, force) {
-        Ok(rows) => {
+    Ok(())
+}
+
+/// `--steps` of a ladder: in [1, MAX_STEPS] (the ladder file bounds it further).
+fn check_steps(file: &str, steps: Option<u64>) -> Result<(), ExitCode> {
+    match steps {
+        Some(n) if n == 0 || n > scene::MAX_STEPS as u64 => Err(cli_error(
+            file,
+            "steps",
+            &format!("{n} must lie in [1, {}]", scene::MAX_STEPS),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// `kaen accuracy`: the error-versus-time table.
+fn accuracy(
+    ladder: &str,
+    out: Option<PathBuf>,
+    steps: Option<u64>,
+    threads: Option<usize>,
+    force: bool,
+) -> ExitCode {
+    if let Err(code) = check_steps(ladder, steps).and(set_threads(ladder, threads)) {
+        return code;
+    }
+    match kaen::run::study::accuracy_study(ladder, out, steps, force) {
+        Ok((rows, dir)) => {
             println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
             println!("|---|---|---|---|---|---|---|");
             for r in rows {
@@ -391,6 +433,7 @@ fn accuracy(ladder: &str, out: Option<PathBuf>, threads: Option<usize>, force: b
                     r[0], r[7], r[8], r[9], r[10], r[13]
                 );
             }
+            println!("accuracy.csv and accuracy.png in {}", dir.display());
             ExitCode::SUCCESS
         }
         Err(e) => run_failed(e),
@@ -398,9 +441,18 @@ fn accuracy(ladder: &str, out: Option<PathBuf>, threads: Option<usize>, force: b
 }
 
 /// `kaen scaling`: time per step against particles and vortices.
-fn scaling(ladder: &str, out: Option<PathBuf>, force: bool) -> ExitCode {
-    match kaen::run::scaling::scaling_study(ladder, out, force) {
-        Ok(points) => {
+fn scaling(
+    ladder: &str,
+    out: Option<PathBuf>,
+    steps: Option<u64>,
+    threads: Option<usize>,
+    force: bool,
+) -> ExitCode {
+    if let Err(code) = check_steps(ladder, steps).and(set_threads(ladder, threads)) {
+        return code;
+    }
+    match kaen::run::scaling::scaling_study(ladder, out, steps, force) {
+        Ok((points, dir)) => {
             println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
             println!("|---|---|---|---|---|");
             for p in points {
@@ -420,6 +472,7 @@ fn scaling(ladder: &str, out: Option<PathBuf>, force: bool) -> ExitCode {
                     pass(kaen::step::Pass::ParticleField)
                 );
             }
+            println!("scaling.csv and scaling.png in {}", dir.display());
             ExitCode::SUCCESS
         }
         Err(e) => run_failed(e),

@@ -568,3 +568,51 @@ fn stats_csv_counts_are_the_step_reports_and_balance() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `kaen accuracy` and `kaen scaling` take --steps and --threads and say where they wrote.
+#[test]
+fn the_studies_take_steps_and_threads_and_say_where_they_wrote() {
+    let d = tmp("studies");
+    for (cmd, ladder, csv) in [
+        ("accuracy", "experiments/accuracy.toml", "accuracy.csv"),
+        ("scaling", "experiments/scaling.toml", "scaling.csv"),
+    ] {
+        let out = d.join(cmd);
+        let o = kaen(&[
+            cmd,
+            ladder,
+            "--steps",
+            "1",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let said = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(
+            said.trim_end().ends_with(&format!("in {}", out.display())),
+            "{cmd}: {said}"
+        );
+        assert!(out.join(csv).exists(), "{cmd}");
+        for (flag, val) in [("--steps", "0"), ("--threads", "0")] {
+            let o = kaen(&[
+                cmd,
+                ladder,
+                flag,
+                val,
+                "--out",
+                d.join("no").to_str().unwrap(),
+            ]);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {flag} {val}");
+            let err = String::from_utf8_lossy(&o.stderr).into_owned();
+            assert!(err.contains(flag) && err.lines().count() == 1, "{err}");
+        }
+        assert!(!d.join("no").exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -130,10 +130,37 @@ fn the_render_command_writes_one_frame() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    // Refused with one line naming the flag, exit status 2 and nothing written: step 0, a
+    // step beyond the scene's (12) or --steps, a file that is not a .png.
+    let jpg = out.join("f.jpg");
+    for (args, flag) in [
+        (vec!["--step", "0"], "--step"),
+        (vec!["--step", "13"], "--step"),
+        (vec!["--step", "12", "--steps", "10"], "--step"),
+        (
+            vec!["--step", "12", "--out", jpg.to_str().unwrap()],
+            "--out",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_kaen"))
+            .args(["render", scene])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(flag) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!jpg.exists());
+    // --steps is what bounds --step: 20 steps allow a frame at 15.
     let o = Command::new(env!("CARGO_BIN_EXE_kaen"))
-        .args(["render", scene, "--step", "0"])
+        .args(["render", scene, "--step", "15", "--steps", "20", "--out"])
+        .arg(&png)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -50,6 +50,7 @@ fn edges<N: Real>() {
             ("flame", "2.0", &format!("-{out}")),
             ("flame", "2.0", far),
             ("smoke", "2.0", far),
+            ("flame", "1.0", far),
             // Beyond a side at the height of the top edge: a side's death, not the top's.
             ("flame", &format!("-{out}"), "4.0"),
             ("smoke", far, "4.0"),
@@ -58,15 +59,16 @@ fn edges<N: Real>() {
     let mut e = engine::<N>(&src);
     for step in 1..=10u32 {
         let r = step_balanced(&mut e);
-        assert_eq!(r.particle_births, 13, "{}", N::NAME);
-        // Five leave by a side or the bottom, one flame and one smoke through the top.
+        assert_eq!(r.particle_births, 14, "{}", N::NAME);
+        // Five leave by a side or the bottom, two flames and one smoke through the top (not
+        // as many as at the top's height beyond a side, which count as the side's).
         assert_eq!(
             (r.deaths.edge, r.deaths.top_flame, r.deaths.top_smoke),
-            (5, 1, 1),
+            (5, 2, 1),
             "{}",
             N::NAME
         );
-        assert_eq!(r.particle_deaths, 7);
+        assert_eq!(r.particle_deaths, 8);
         // The six born exactly on an edge or a corner stay.
         assert_eq!(e.world.particles.len() as u32, 6 * step, "{}", N::NAME);
     }

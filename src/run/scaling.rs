@@ -123,12 +123,16 @@ fn measure<N: Real>(mut p: Params<N>, n: u64, v: u64, density: f64, steps: u64) 
     }
 }
 
+/// Runs the scaling study of a ladder file (`steps` overrides its `steps`); returns the
+/// points and the folder written.
 pub fn scaling_study(
     path: &str,
     out: Option<PathBuf>,
+    steps: Option<u64>,
     force: bool,
-) -> Result<Vec<Point>, RunError> {
-    let (l, src): (Ladder, String) = super::study::read_ladder(path)?;
+) -> Result<(Vec<Point>, PathBuf), RunError> {
+    let (mut l, src): (Ladder, String) = super::study::read_ladder(path)?;
+    l.steps = steps.unwrap_or(l.steps);
     let fail = |key: &str, msg: &str| super::study::bad_key(path, &src, key, msg.into());
     if !(l.density > 0.0 && l.density.is_finite()) {
         return Err(fail("density", "must be a positive number"));
@@ -167,7 +171,7 @@ pub fn scaling_study(
     });
     let np = l.particles.len();
     super::outdir::write_into(&out, guard, |dir| write_outputs(dir, &points, np))?;
-    Ok(points)
+    Ok((points, out))
 }
 
 /// scaling.csv and scaling.png; the first `np` points vary particles, the rest vortices.

@@ -93,12 +93,16 @@ pub const HEADER: [&str; 15] = [
 ];
 
 /// Runs the ladder; returns the rows written (for the README table).
+/// Runs the study of a ladder file (`steps` overrides its `steps`); returns the table's rows
+/// and the folder written.
 pub fn accuracy_study(
     path: &str,
     out: Option<PathBuf>,
+    steps: Option<u64>,
     force: bool,
-) -> Result<Vec<Vec<String>>, RunError> {
-    let (l, src): (Ladder, String) = read_ladder(path)?;
+) -> Result<(Vec<Vec<String>>, PathBuf), RunError> {
+    let (mut l, src): (Ladder, String) = read_ladder(path)?;
+    l.steps = steps.unwrap_or(l.steps);
     let rungs = check_ladder(&l, path, &src)?;
     let scene_path = Path::new(path)
         .parent()
@@ -142,7 +146,7 @@ pub fn accuracy_study(
     outdir::write_into(&out, guard, |dir| {
         write_outputs(dir, &rows, &title, &points)
     })?;
-    Ok(rows)
+    Ok((rows, out))
 }
 
 /// The ladder's rungs, each value checked against its range.
