@@ -8,7 +8,7 @@
 
 use crate::hash::StateHasher;
 use crate::num::Real;
-use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Stream of random vortex births.

@@ -30,7 +30,10 @@ pub fn image_rows(doc: &Doc, file: &str, at: usize, key: &str) -> Result<Vec<Str
     if w > max || h > max {
         return Err(fail(format!("{w}x{h} is larger than {max}x{max} cells")));
     }
-    let mut buf = vec![0; reader.output_buffer_size()];
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| fail(format!("{w}x{h} is too large to decode")))?;
+    let mut buf = vec![0; size];
     let info = reader
         .next_frame(&mut buf)
         .map_err(|e| fail(format!("the image data is damaged ({e})")))?;

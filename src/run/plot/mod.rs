@@ -306,7 +306,7 @@ pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Best);
+        enc.set_compression(png::Compression::High);
         enc.add_text_chunk("Software".into(), SOFTWARE.into())
             .map_err(err)?;
         let mut wr = enc.write_header().map_err(err)?;
