@@ -121,6 +121,12 @@ fn run_writes_every_output() {
         let bytes =
             std::fs::read(out.join("plots").join(plot)).unwrap_or_else(|_| panic!("{plot}"));
         assert_eq!(&bytes[1..4], b"PNG", "{plot}");
+        let svg = out.join("plots").join(plot.replace(".png", ".svg"));
+        let text = std::fs::read_to_string(&svg).unwrap_or_else(|_| panic!("{svg:?}"));
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{svg:?}"
+        );
     }
     // `kaen hash` gives the same final hash; --numeric and --seed change it.
     let h = kaen(&["hash", scene.to_str().unwrap()]);

@@ -92,12 +92,14 @@ pub struct RunData<'a, N: Real> {
 /// Pixels of one chart.
 const CHART: (u32, u32) = (900, 560);
 
-/// Writes a one-panel figure as `dir/file` (PNG).
+/// Writes a one-panel figure as `dir/file` (PNG) and beside it as SVG.
 fn save_chart(dir: &Path, file: &str, c: Chart) -> Result<(), String> {
-    plot::save_png(
-        &dir.join(file),
-        &Figure::single(Panel::Chart(Box::new(c)), CHART),
-    )
+    save(dir, file, &Figure::single(Panel::Chart(Box::new(c)), CHART))
+}
+
+/// Writes `fig` as `dir/file` (a .png name) and as the same name in .svg.
+fn save(dir: &Path, file: &str, fig: &Figure) -> Result<(), String> {
+    plot::save(&dir.join(file.trim_end_matches(".png")), fig).map(|_| ())
 }
 
 /// Draws every figure; returns the fitted size exponent if there were random births.
@@ -125,8 +127,9 @@ pub fn draw_all<N: Real>(dir: &Path, d: &RunData<N>) -> Result<Option<f64>, Stri
     }
     let view = snapshot(d.eng);
     let size = view.fitting_size(760);
-    plot::save_png(
-        &dir.join("snapshot.png"),
+    save(
+        dir,
+        "snapshot.png",
         &Figure::single(Panel::Domain(Box::new(view)), size),
     )?;
     draw_particle_traces(dir, p.dt.to_f64(), p.p.c.alpha.to_f64(), d.traces)?;
@@ -212,8 +215,9 @@ fn draw_fuel<N: Real>(dir: &Path, p: &Params<N>, s: &Series) -> Result<(), Strin
             plot::tick(max)
         ));
         let size = v.fitting_size(860);
-        plot::save_png(
-            &dir.join(format!("fuel_temp_{step:05}.png")),
+        save(
+            dir,
+            &format!("fuel_temp_{step:05}.png"),
             &Figure::single(Panel::Domain(Box::new(v)), size),
         )?;
     }

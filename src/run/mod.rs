@@ -212,7 +212,8 @@ fn ridge_profile<N: Real>(
         ..plot::Chart::default()
     };
     let fig = plot::Figure::single(plot::Panel::Chart(Box::new(chart)), (900, 560));
-    plot::save_png(&dir.join("ridge_profile.png"), &fig)
+    plot::save(&dir.join("ridge_profile"), &fig)
+        .map(|_| ())
         .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))
 }
 

@@ -220,7 +220,9 @@ fn write_outputs(dir: &Path, points: &[Point], np: usize) -> Result<(), RunError
         cols: 2,
         panel_size: (760, 560),
     };
-    plot::save_png(&dir.join("scaling.png"), &fig).map_err(RunError::Io)
+    plot::save(&dir.join("scaling"), &fig)
+        .map(|_| ())
+        .map_err(RunError::Io)
 }
 
 /// Seconds per step (the whole step and `passes`) against `x`, with a slope-1 line through

@@ -245,7 +245,9 @@ fn write_outputs(
     }
     w.flush().map_err(|e| io(&e))?;
     let fig = Figure::single(Panel::Chart(Box::new(pareto(title, points))), (1100, 680));
-    plot::save_png(&dir.join("accuracy.png"), &fig).map_err(RunError::Io)
+    plot::save(&dir.join("accuracy"), &fig)
+        .map(|_| ())
+        .map_err(RunError::Io)
 }
 
 /// Error against time per step: a series per format, each point named by what else it

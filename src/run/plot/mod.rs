@@ -209,11 +209,6 @@ pub fn save(stem: &Path, fig: &Figure) -> Result<Vec<PathBuf>, String> {
     Ok(vec![png, svg])
 }
 
-/// Writes the figure as a PNG only (the run's own plots).
-pub fn save_png(path: &Path, fig: &Figure) -> Result<(), String> {
-    std::fs::write(path, png_bytes(fig)?).map_err(|e| format!("{}: {e}", path.display()))
-}
-
 /// The figure as PNG bytes.
 pub fn png_bytes(fig: &Figure) -> Result<Vec<u8>, String> {
     register_font();
