@@ -57,6 +57,10 @@ enum Cmd {
         /// the working directory or a folder above it, or one that holds the input).
         #[arg(long)]
         force: bool,
+        /// Write the particle and vortex state every K steps as NumPy NPZ
+        /// (dumps/state_NNNNNNNN.npz; docs/outputs.md).
+        #[arg(long, value_name = "K")]
+        dump_every: Option<u64>,
     },
     /// Write one rendered frame of a scene at a step.
     Render {
@@ -222,7 +226,8 @@ fn main() -> ExitCode {
             explain,
             quiet,
             force,
-        } => run(&common, out, explain, quiet, force),
+            dump_every,
+        } => run(&common, out, explain, quiet, force, dump_every),
         Cmd::Render {
             common,
             step,
@@ -299,7 +304,18 @@ fn warn_imprecise(sc: &Scene) {
 }
 
 /// `kaen run`: the outputs of a scene, or with `--explain` its passes.
-fn run(common: &Common, out: Option<PathBuf>, explain: bool, quiet: bool, force: bool) -> ExitCode {
+fn run(
+    common: &Common,
+    out: Option<PathBuf>,
+    explain: bool,
+    quiet: bool,
+    force: bool,
+    dump_every: Option<u64>,
+) -> ExitCode {
+    if dump_every.is_some_and(|k| k == 0 || k > scene::MAX_STEPS as u64) {
+        let msg = format!("must lie in [1, {}]", scene::MAX_STEPS);
+        return cli_error(&common.scene, "dump-every", &msg);
+    }
     let sc = match load(common) {
         Ok(s) => s,
         Err(code) => return code,
@@ -321,6 +337,7 @@ fn run(common: &Common, out: Option<PathBuf>, explain: bool, quiet: bool, force:
         out: out.clone(),
         progress: !quiet,
         force,
+        dump_every,
     };
     run::interrupt::install();
     match run::run(&sc, &opts) {

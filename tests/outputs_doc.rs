@@ -125,5 +125,14 @@ fn every_column_and_field_written_is_documented() {
         &header(Path::new("docs/figures/deviations.csv")),
         &doc,
     );
+    // The arrays of an NPZ dump.
+    let sc = kaen::scene::load_file("experiments/campfire.toml").unwrap();
+    let p = kaen::scene::params::Params::<kaen::num::I16F16>::from_scene(&sc).unwrap();
+    let world = kaen::step::Engine::new(p).world;
+    let arrays: BTreeSet<String> = kaen::run::npz::arrays(&world)
+        .iter()
+        .map(|a| a.name.to_string())
+        .collect();
+    same("dumps/state_NNNNNNNN.npz", &arrays, &doc);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -27,6 +27,7 @@ fn golden_frame_hashes_of_campfire() {
             out: out.clone(),
             progress: false,
             force: false,
+            dump_every: None,
         },
     )
     .unwrap();
@@ -62,6 +63,7 @@ fn one_frame_equals_the_runs_frame() {
             out: out.clone(),
             progress: false,
             force: false,
+            dump_every: None,
         },
     )
     .unwrap();
@@ -90,6 +92,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
             out: oa.clone(),
             progress: false,
             force: false,
+            dump_every: None,
         },
     )
     .unwrap();
@@ -99,6 +102,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
             out: ob.clone(),
             progress: false,
             force: false,
+            dump_every: None,
         },
     )
     .unwrap();

@@ -26,6 +26,8 @@ pub struct RunOpts {
     /// Replace an existing folder that kaen did not write (never the protected ones: see
     /// [`outdir`]).
     pub force: bool,
+    /// Write the particle and vortex state as NPZ every this many steps (`dumps/`).
+    pub dump_every: Option<u64>,
 }
 
 #[derive(Debug)]
@@ -130,7 +132,7 @@ fn run_typed<N: Real>(
         inputs: vec![PathBuf::from(&scene.file)],
     };
     outdir::write_into(&opts.out, guard, |dir| {
-        write_run::<N>(scene, params, dir, opts.progress)
+        write_run::<N>(scene, params, dir, opts)
     })
 }
 
@@ -138,7 +140,7 @@ fn write_run<N: Real>(
     scene: &Scene,
     params: Params<N>,
     dir: &Path,
-    progress: bool,
+    opts: &RunOpts,
 ) -> Result<RunResult, RunError> {
     let plots_dir = dir.join("plots");
     std::fs::create_dir_all(&plots_dir).map_err(io(&plots_dir))?;
@@ -149,7 +151,7 @@ fn write_run<N: Real>(
         Some(o) => Some(frames::FrameWriter::open(dir, o.clone(), &eng)?),
         None => None,
     };
-    let bar = Progress::new(&scene.name, steps, progress);
+    let bar = Progress::new(&scene.name, steps, opts.progress);
     let started = Instant::now();
     let mut interrupted = None;
     for _ in 0..steps {
@@ -166,6 +168,7 @@ fn write_run<N: Real>(
             f.after_step(&eng)?;
         }
         rec.after_step(&eng, rep)?;
+        dump(dir, &eng.world, opts.dump_every)?;
         let w = &eng.world;
         bar.tick(w.step, w.particles.len(), w.vortices.len());
     }
@@ -187,6 +190,24 @@ fn write_run<N: Real>(
         summary,
         interrupted,
     })
+}
+
+/// dumps/state_NNNNNNNN.npz at every step that is a multiple of `every` (the step in eight
+/// digits), written whole.
+fn dump<N: Real>(
+    dir: &Path,
+    w: &crate::state::World<N>,
+    every: Option<u64>,
+) -> Result<(), RunError> {
+    if !every.is_some_and(|k| w.step.is_multiple_of(k)) {
+        return Ok(());
+    }
+    let dumps = dir.join("dumps");
+    std::fs::create_dir_all(&dumps).map_err(io(&dumps))?;
+    let path = dumps.join(format!("state_{:08}.npz", w.step));
+    let tmp = path.with_extension("npz.partial");
+    std::fs::write(&tmp, npz::npz(&npz::arrays(w))).map_err(io(&tmp))?;
+    std::fs::rename(&tmp, &path).map_err(io(&path))
 }
 
 /// plots/ridge_profile.png: the cross-section of the last frame's longest streamline.
@@ -346,6 +367,7 @@ pub mod diff;
 mod figures;
 pub mod frames;
 pub mod interrupt;
+pub mod npz;
 pub mod outdir;
 pub mod paper;
 mod provenance;
