@@ -620,5 +620,22 @@ fn the_studies_take_steps_and_threads_and_say_where_they_wrote() {
         }
         assert!(!d.join("no").exists());
     }
+    // A ladder's repeats must be at least 1: one line naming the key, exit status 2.
+    let ladder = d.join("ladder.toml");
+    let campfire = std::fs::canonicalize("experiments/campfire.toml").unwrap();
+    let text = format!(
+        "scene = {:?}\nsteps = 2\nnumerics = [\"I16F16\"]\nrepeats = 0\n",
+        campfire.to_str().unwrap()
+    );
+    std::fs::write(&ladder, text).unwrap();
+    let o = kaen(&[
+        "accuracy",
+        ladder.to_str().unwrap(),
+        "--out",
+        d.join("no").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(err.contains("repeats") && err.lines().count() == 1, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }

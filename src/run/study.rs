@@ -3,9 +3,9 @@
 
 use super::plot::{self, Chart, Figure, Panel, Series};
 use super::{outdir, RunError};
-use crate::accuracy::{compare, ladder, reference, run_setting, Rungs, Setting};
+use crate::accuracy::{compare, ladder, reference, run_setting, Outcome, Rungs, Setting};
 use crate::num::Numeric;
-use crate::scene::{self, SceneError};
+use crate::scene::{self, Scene, SceneError};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -24,6 +24,31 @@ struct Ladder {
     kernel_table_bits: Vec<u32>,
     #[serde(default)]
     field_grids: Vec<i64>,
+    /// Runs of each setting: its time per step is their median (one run's time wanders
+    /// with the machine's load).
+    #[serde(default = "three")]
+    repeats: u32,
+}
+
+fn three() -> u32 {
+    3
+}
+
+/// A setting run `repeats` times: the first run's outcome with the median time per step
+/// (the runs are the same bits, so only the time differs).
+fn timed(sc: &Scene, s: &Setting, steps: u64, repeats: u32) -> Result<Outcome, RunError> {
+    let mut o = run_setting(sc, s, steps).map_err(RunError::Scene)?;
+    let mut times = vec![o.seconds_per_step];
+    for _ in 1..repeats {
+        times.push(
+            run_setting(sc, s, steps)
+                .map_err(RunError::Scene)?
+                .seconds_per_step,
+        );
+    }
+    times.sort_by(f64::total_cmp);
+    o.seconds_per_step = times[times.len() / 2];
+    Ok(o)
 }
 
 /// Reads and parses a study's ladder file; errors are one line at the file's place.
@@ -126,14 +151,14 @@ pub fn accuracy_study(
             })?;
         });
     }
-    let r = run_setting(&sc, &refs, l.steps).map_err(RunError::Scene)?;
+    let r = timed(&sc, &refs, l.steps, l.repeats)?;
     let mut rows = Vec::new();
     let mut points = Vec::new();
     for s in &settings {
         // The reference's own row is the reference run (its speed-up is 1 by definition).
         let o = match *s == refs {
             true => r.clone(),
-            false => run_setting(&sc, s, l.steps).map_err(RunError::Scene)?,
+            false => timed(&sc, s, l.steps, l.repeats)?,
         };
         let e = compare(&o, &r);
         points.push((s.clone(), o.seconds_per_step * 1e3, e.position_rms));
@@ -154,6 +179,9 @@ fn check_ladder(l: &Ladder, path: &str, src: &str) -> Result<Rungs, RunError> {
     let fail = |key: &str, msg: String| Err(bad_key(path, src, key, msg));
     if l.steps == 0 || l.steps > 100_000 {
         return fail("steps", format!("{} must lie in [1, 100000]", l.steps));
+    }
+    if l.repeats == 0 || l.repeats > 100 {
+        return fail("repeats", format!("{} must lie in [1, 100]", l.repeats));
     }
     let mut numerics = Vec::new();
     for n in &l.numerics {
