@@ -7,6 +7,24 @@ use kaen::scene::{self, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Standard output that a closed pipe or a full device cannot turn into a panic: one line
+/// on stderr and exit status 1 (std's `println!` panics on a write error).
+macro_rules! println {
+    ($($t:tt)*) => { say(format_args!("{}\n", format_args!($($t)*))) };
+}
+macro_rules! print {
+    ($($t:tt)*) => { say(format_args!($($t)*)) };
+}
+
+fn say(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
+        eprintln!("kaen: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
 #[derive(Parser)]
 #[command(
     name = "kaen",

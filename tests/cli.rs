@@ -639,3 +639,28 @@ fn the_studies_take_steps_and_threads_and_say_where_they_wrote() {
     assert!(err.contains("repeats") && err.lines().count() == 1, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Standard output closed before kaen writes: one line on stderr and exit status 1, not a
+/// panic.
+#[test]
+fn a_closed_stdout_is_one_line_and_exit_1() {
+    use std::process::Stdio;
+    let mut child = Command::new(BIN)
+        .args(["hash", "experiments/campfire.toml", "--steps", "30"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(
+        err.lines()
+            .filter(|l| l.contains("standard output"))
+            .count(),
+        1,
+        "{err}"
+    );
+}
