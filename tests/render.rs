@@ -168,3 +168,39 @@ fn the_render_command_writes_one_frame() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The GIF's frame time: real time (dt × every) by default, `render.gif_fps` when given,
+/// read from the GIF's graphic control extensions.
+#[test]
+fn the_gif_plays_in_real_time_or_at_gif_fps() {
+    let delays = |extra: &str| -> Vec<u16> {
+        let src = format!(
+            "{}[particles]\nalpha = 0.95\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\nrate = 5\nT0 = 1.0\n[render]\nevery = 2\nwidth = 64\n{extra}\n",
+            header(8)
+        );
+        let sc = kaen::scene::load_str("gif.toml", &src).unwrap();
+        let out = tmp(&format!("gif{}", extra.len()));
+        let opts = RunOpts {
+            out: out.clone(),
+            progress: false,
+            force: false,
+            dump_every: None,
+        };
+        run(&sc, &opts).unwrap();
+        let gif = std::fs::read(out.join("animation.gif")).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        gif.windows(6)
+            .filter(|w| w[..3] == [0x21, 0xF9, 0x04])
+            .map(|w| u16::from_le_bytes([w[4], w[5]]))
+            .collect()
+    };
+    // dt = 0.02, a frame every 2 steps: 4 hundredths of a second.
+    let real = delays("");
+    assert!(!real.is_empty() && real.iter().all(|&d| d == 4), "{real:?}");
+    let ten = delays("gif_fps = 10");
+    assert!(!ten.is_empty() && ten.iter().all(|&d| d == 10), "{ten:?}");
+    let err = kaen::scene::load_str("gif.toml", "steps = 1\ndt = 0.02\n[domain]\nwidth = 1.0\nheight = 1.0\n[render]\nevery = 1\ngif_fps = 100\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("gif_fps"), "{err}");
+}

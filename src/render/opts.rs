@@ -32,6 +32,9 @@ pub struct RenderOpts {
     pub smoke_ramp: ramp::Ramp,
     pub vortices: bool,
     pub gif: bool,
+    /// The GIF's frame time in hundredths of a second, from `gif_fps`; `None`: real time
+    /// (dt × every).
+    pub gif_delay_cs: Option<u16>,
     /// Overlay the field's velocity as arrows.
     pub arrows: bool,
     /// The domain's width and height, exactly (the pixel mapping's scale).
@@ -64,6 +67,7 @@ impl RenderOpts {
             smoke_ramp: ramp::CHIMNEY,
             vortices: false,
             gif: false,
+            gif_delay_cs: None,
             profile: false,
             arrows: false,
             domain: (Decimal::int(width as i64), Decimal::int(height as i64)),
@@ -110,11 +114,22 @@ impl RenderOpts {
             smoke_ramp: ramp_of(t, "smoke_ramp", ramp::CHIMNEY)?,
             vortices: t.bool_or("vortices", false)?,
             gif: t.bool_or("gif", true)?,
+            gif_delay_cs: t
+                .opt_num("gif_fps", Check::range("0.5", "50"))?
+                .map(|fps| gif_delay(&fps)),
             profile: t.bool_or("profile", false)?,
             arrows: t.bool_or("arrows", false)?,
             domain: (domain.width.d, domain.height.d),
         })
     }
+}
+
+/// 100 / fps hundredths of a second, rounded to the nearest (GIF's unit), from the exact
+/// decimal: in [2, 200] for fps in [0.5, 50].
+fn gif_delay(fps: &Val) -> u16 {
+    use num_traits::ToPrimitive;
+    let q = crate::num::exact::Q::from_integer(100.into()) / fps.exact();
+    q.round().to_integer().to_u16().unwrap_or(200)
 }
 
 fn ramp_of(t: &Tab, key: &str, default: ramp::Ramp) -> Result<ramp::Ramp, SceneError> {

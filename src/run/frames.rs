@@ -158,9 +158,9 @@ impl<N: Real> FrameWriter<N> {
         self.clamped += f.clamped;
         if let Some(enc) = &mut self.gif {
             let mut frame = gif::Frame::from_rgb_speed(f.width as u16, f.height as u16, &f.rgb, 10);
-            frame.delay = (eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0)
-                .round()
-                .max(2.0) as u16;
+            let real_time = eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0;
+            frame.delay = (self.exposure.opts.gif_delay_cs)
+                .unwrap_or_else(|| real_time.round().max(2.0) as u16);
             enc.write_frame(&frame).map_err(io(&self.gif_path))?;
         }
         Ok(())
