@@ -36,26 +36,57 @@ impl StateHasher {
         self.h = (self.h ^ w).wrapping_mul(K).rotate_left(29) ^ (self.h >> 17);
     }
 
+    /// Bytes go into 64-bit words, little-endian, each word mixed when full. Fields of 4
+    /// and 8 bytes (every number, id and counter of the state) go in 4 at a time: the same
+    /// words as byte by byte, so the same hash, in a fraction of the time (the state is
+    /// hashed every step).
     #[inline]
     pub fn write_bytes(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.buf |= (b as u64) << (8 * self.nbuf);
-            self.nbuf += 1;
-            if self.nbuf == 8 {
-                let w = self.buf;
-                self.mix(w);
-                self.buf = 0;
-                self.nbuf = 0;
+        if bytes.len().is_multiple_of(4) {
+            for c in bytes.chunks_exact(4) {
+                self.write4([c[0], c[1], c[2], c[3]]);
             }
+            return;
+        }
+        for &b in bytes {
+            self.push(b as u64, 1);
         }
         self.len = self.len.wrapping_add(bytes.len() as u64);
+    }
+
+    /// `n` bytes (little-endian in `v`, n + nbuf <= 8 or a whole byte) into the word, which
+    /// is mixed when full.
+    #[inline(always)]
+    fn push(&mut self, v: u64, n: u32) {
+        self.buf |= v << (8 * self.nbuf);
+        self.nbuf += n;
+        if self.nbuf == 8 {
+            let w = self.buf;
+            self.mix(w);
+            self.buf = 0;
+            self.nbuf = 0;
+        }
+    }
+
+    /// Four bytes: at once when they fit the word (nbuf is 0 or 4 for any state made of
+    /// 4- and 8-byte fields), else a byte at a time; the same words either way.
+    #[inline]
+    fn write4(&mut self, v: [u8; 4]) {
+        if self.nbuf <= 4 {
+            self.push(u32::from_le_bytes(v) as u64, 4);
+        } else {
+            for b in v {
+                self.push(b as u64, 1);
+            }
+        }
+        self.len = self.len.wrapping_add(4);
     }
 
     pub fn write_u64(&mut self, v: u64) {
         self.write_bytes(&v.to_le_bytes());
     }
     pub fn write_u32(&mut self, v: u32) {
-        self.write_bytes(&v.to_le_bytes());
+        self.write4(v.to_le_bytes());
     }
     pub fn write_u8(&mut self, v: u8) {
         self.write_bytes(&[v]);
@@ -100,5 +131,46 @@ mod tests {
         assert_ne!(h(&[b"ab"]), h(&[b"ba"]));
         assert_ne!(h(&[b""]), h(&[]));
         assert_eq!(h(&[b"kaen"]), h(&[b"kaen"]));
+    }
+
+    /// The words a byte at a time, as the hash is defined: what `write_bytes` must equal.
+    fn bytewise(bytes: &[u8]) -> u64 {
+        let mut s = StateHasher::new();
+        for &b in bytes {
+            s.buf |= (b as u64) << (8 * s.nbuf);
+            s.nbuf += 1;
+            if s.nbuf == 8 {
+                let w = s.buf;
+                s.mix(w);
+                s.buf = 0;
+                s.nbuf = 0;
+            }
+        }
+        s.len = bytes.len() as u64;
+        s.finish()
+    }
+
+    #[test]
+    fn chunked_writes_hash_as_byte_by_byte() {
+        let data: Vec<u8> = (0..200u32)
+            .map(|i| (i.wrapping_mul(151) ^ (i >> 3)) as u8)
+            .collect();
+        // Every split of the data into pieces of 1 to 13 bytes, in a fixed pseudo-random order.
+        let mut seed = 7u32;
+        for n in [0, 1, 3, 7, 8, 9, 15, 16, 17, 63, 64, 65, 200] {
+            let want = bytewise(&data[..n]);
+            for _ in 0..20 {
+                let mut s = StateHasher::new();
+                let mut at = 0;
+                while at < n {
+                    seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                    let k = (1 + (seed >> 16) % 13) as usize;
+                    let end = (at + k).min(n);
+                    s.write_bytes(&data[at..end]);
+                    at = end;
+                }
+                assert_eq!(s.finish(), want, "{n} bytes");
+            }
+        }
     }
 }
