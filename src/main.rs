@@ -56,6 +56,34 @@ struct Common {
     threads: Option<usize>,
 }
 
+/// The arguments of `kaen accuracy` and `kaen scaling`.
+#[derive(clap::Args)]
+struct StudyArgs {
+    /// The ladder file.
+    ladder: String,
+    /// Output directory (default: runs/<scene name>-accuracy or -scaling).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Steps of each run (overrides the ladder's `steps`).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Replace an existing output that kaen did not write (never `/`, the home folder,
+    /// the working directory or a folder above it, or one that holds the input).
+    #[arg(long)]
+    force: bool,
+}
+
+impl StudyArgs {
+    /// Checks --steps and builds the thread pool, before the study runs.
+    fn prepare(&self) -> Result<(), ExitCode> {
+        check_steps(&self.ladder, self.steps)?;
+        set_threads(&self.ladder, self.threads)
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a scene and write stats.csv, radius.csv, traces, summary.json and plots/.
@@ -99,40 +127,14 @@ enum Cmd {
     /// Run the accuracy study of a ladder file (experiments/accuracy.toml): accuracy.csv and
     /// accuracy.png, errors against the f64 reference and time per step.
     Accuracy {
-        /// The ladder file.
-        ladder: String,
-        /// Output directory (default: runs/<scene name>-accuracy).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Steps of each run (overrides the ladder's `steps`).
-        #[arg(long)]
-        steps: Option<u64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace an existing output that kaen did not write (never `/`, the home folder,
-        /// the working directory or a folder above it, or one that holds the input).
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        study: StudyArgs,
     },
     /// Time per step against particles and vortices (experiments/scaling.toml): scaling.csv
     /// and the log-log scaling.png.
     Scaling {
-        /// The ladder file.
-        ladder: String,
-        /// Output directory (default: runs/<scene name>-scaling).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Steps timed at each point (overrides the ladder's `steps`).
-        #[arg(long)]
-        steps: Option<u64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace an existing output that kaen did not write (never `/`, the home folder,
-        /// the working directory or a folder above it, or one that holds the input).
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        study: StudyArgs,
     },
     /// Redraw the paper's figures from the figure scenes (experiments/figNN_*.toml): each as
     /// PNG and SVG with its deviation from its equation, index.html, index.md and
@@ -252,20 +254,8 @@ fn main() -> ExitCode {
             out,
             force,
         } => render(&common, step, out, force),
-        Cmd::Accuracy {
-            ladder,
-            out,
-            steps,
-            threads,
-            force,
-        } => accuracy(&ladder, out, steps, threads, force),
-        Cmd::Scaling {
-            ladder,
-            out,
-            steps,
-            threads,
-            force,
-        } => scaling(&ladder, out, steps, threads, force),
+        Cmd::Accuracy { study } => accuracy(study),
+        Cmd::Scaling { study } => scaling(study),
         Cmd::Figures {
             out,
             only,
@@ -447,17 +437,11 @@ fn check_steps(file: &str, steps: Option<u64>) -> Result<(), ExitCode> {
 }
 
 /// `kaen accuracy`: the error-versus-time table.
-fn accuracy(
-    ladder: &str,
-    out: Option<PathBuf>,
-    steps: Option<u64>,
-    threads: Option<usize>,
-    force: bool,
-) -> ExitCode {
-    if let Err(code) = check_steps(ladder, steps).and(set_threads(ladder, threads)) {
+fn accuracy(a: StudyArgs) -> ExitCode {
+    if let Err(code) = a.prepare() {
         return code;
     }
-    match kaen::run::study::accuracy_study(ladder, out, steps, force) {
+    match kaen::run::study::accuracy_study(&a.ladder, a.out, a.steps, a.force) {
         Ok((rows, dir)) => {
             println!("| setting | position RMS | temperature RMS | vortex RMS | stats diff | ms/step | speed-up |");
             println!("|---|---|---|---|---|---|---|");
@@ -476,17 +460,11 @@ fn accuracy(
 }
 
 /// `kaen scaling`: time per step against particles and vortices.
-fn scaling(
-    ladder: &str,
-    out: Option<PathBuf>,
-    steps: Option<u64>,
-    threads: Option<usize>,
-    force: bool,
-) -> ExitCode {
-    if let Err(code) = check_steps(ladder, steps).and(set_threads(ladder, threads)) {
+fn scaling(a: StudyArgs) -> ExitCode {
+    if let Err(code) = a.prepare() {
         return code;
     }
-    match kaen::run::scaling::scaling_study(ladder, out, steps, force) {
+    match kaen::run::scaling::scaling_study(&a.ladder, a.out, a.steps, a.force) {
         Ok((points, dir)) => {
             println!("| particles | vortices | ms per step | neighbours ms | particle-field ms |");
             println!("|---|---|---|---|---|");

@@ -15,40 +15,32 @@ pub struct Array {
 }
 
 impl Array {
-    fn f64s<N: Real>(name: &'static str, v: &[N]) -> Array {
-        let data = v.iter().flat_map(|x| x.to_f64().to_le_bytes()).collect();
-        Array {
-            name,
-            descr: "<f8",
-            len: v.len(),
-            data,
-        }
-    }
-    fn u64s(name: &'static str, v: &[u64]) -> Array {
-        let data = v.iter().flat_map(|x| x.to_le_bytes()).collect();
-        Array {
-            name,
-            descr: "<u8",
-            len: v.len(),
-            data,
-        }
-    }
-    fn u32s(name: &'static str, v: &[u32]) -> Array {
-        let data = v.iter().flat_map(|x| x.to_le_bytes()).collect();
-        Array {
-            name,
-            descr: "<u4",
-            len: v.len(),
-            data,
-        }
-    }
-    fn bytes(name: &'static str, descr: &'static str, data: Vec<u8>) -> Array {
+    /// An array of fixed-width little-endian elements.
+    fn of<const W: usize>(
+        name: &'static str,
+        descr: &'static str,
+        items: impl ExactSizeIterator<Item = [u8; W]>,
+    ) -> Array {
+        let len = items.len();
+        let data = items.flatten().collect();
         Array {
             name,
             descr,
-            len: data.len(),
+            len,
             data,
         }
+    }
+    fn f64s<N: Real>(name: &'static str, v: &[N]) -> Array {
+        Array::of(name, "<f8", v.iter().map(|x| x.to_f64().to_le_bytes()))
+    }
+    fn u64s(name: &'static str, v: &[u64]) -> Array {
+        Array::of(name, "<u8", v.iter().map(|x| x.to_le_bytes()))
+    }
+    fn u32s(name: &'static str, v: &[u32]) -> Array {
+        Array::of(name, "<u4", v.iter().map(|x| x.to_le_bytes()))
+    }
+    fn bytes(name: &'static str, descr: &'static str, data: Vec<u8>) -> Array {
+        Array::of(name, descr, data.into_iter().map(|b| [b]))
     }
 
     /// The `.npy` file: magic, version 1.0, the header dict padded with spaces to a multiple
