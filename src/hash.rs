@@ -108,6 +108,42 @@ impl StateHasher {
     }
 }
 
+/// Where the state's bytes go, field by field: the hasher, or a checkpoint's tape (a
+/// `Vec<u8>`), which is then exactly the byte stream the state hash digests.
+pub trait StateSink {
+    fn write_bytes(&mut self, bytes: &[u8]);
+    fn write_u64(&mut self, v: u64) {
+        self.write_bytes(&v.to_le_bytes());
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_bytes(&v.to_le_bytes());
+    }
+    fn write_u8(&mut self, v: u8) {
+        self.write_bytes(&[v]);
+    }
+    /// A length prefix for a sequence.
+    fn write_len(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+}
+
+impl StateSink for StateHasher {
+    #[inline]
+    fn write_bytes(&mut self, bytes: &[u8]) {
+        StateHasher::write_bytes(self, bytes)
+    }
+    #[inline]
+    fn write_u32(&mut self, v: u32) {
+        StateHasher::write_u32(self, v)
+    }
+}
+
+impl StateSink for Vec<u8> {
+    fn write_bytes(&mut self, bytes: &[u8]) {
+        self.extend_from_slice(bytes);
+    }
+}
+
 /// 16 lowercase hex digits, as in `stats.csv` and `summary.json`.
 pub fn hex(h: u64) -> String {
     format!("{h:016x}")

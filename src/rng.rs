@@ -6,7 +6,7 @@
 //! file. Only raw `next_u64` is used: the mapping to numbers is ours ([`Real::unit_from_bits`],
 //! [`Stream::below`]), so it cannot change under us with a `rand` release.
 
-use crate::hash::StateHasher;
+use crate::hash::StateSink;
 use crate::num::Real;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -74,10 +74,21 @@ impl Stream {
     }
 
     /// The stream's full position, for the state hash.
-    pub fn hash_into(&self, h: &mut StateHasher) {
+    pub fn hash_into<S: StateSink>(&self, h: &mut S) {
         h.write_bytes(&self.rng.get_seed());
         h.write_u64(self.rng.get_stream());
         h.write_bytes(&self.rng.get_word_pos().to_le_bytes());
+    }
+
+    /// The stream written by [`Stream::hash_into`], at the same position.
+    pub fn read_from(t: &mut crate::state::Tape) -> Result<Stream, crate::state::TapeError> {
+        let seed: [u8; 32] = t.bytes(32)?.try_into().unwrap_or([0; 32]);
+        let stream = t.u64()?;
+        let pos = u128::from_le_bytes(t.bytes(16)?.try_into().unwrap_or([0; 16]));
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(stream);
+        rng.set_word_pos(pos);
+        Ok(Stream { rng })
     }
 }
 

@@ -29,7 +29,7 @@ pub use region::FuelRegion;
 /// No neighbour in that direction.
 pub const NONE: u32 = u32::MAX;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CellState {
     Unburnt = 0,
     Burning = 1,
@@ -119,12 +119,23 @@ impl<N: Real> FuelState<N> {
         i != NONE && (self.fuel[i as usize] > 0 || p.solid_when_extinguished)
     }
 
-    pub fn hash_into(&self, h: &mut crate::hash::StateHasher) {
+    pub fn hash_into<S: crate::hash::StateSink>(&self, h: &mut S) {
         h.write_len(self.fuel.len());
         for &f in &self.fuel {
             h.write_u32(f);
         }
         crate::state::hash_vec(h, &self.temp);
+    }
+
+    /// The cells written by [`FuelState::hash_into`]; a region of `cells` cells.
+    pub fn read_from(
+        t: &mut crate::state::Tape,
+        cells: usize,
+    ) -> Result<Self, crate::state::TapeError> {
+        Ok(FuelState {
+            fuel: t.seq(4, Some(cells), |t| t.u32())?,
+            temp: t.reals(Some(cells))?,
+        })
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::qmath::{exp_neg_q30, exp_q62, ln_q62, round_shr_i128, sin_cos_q62};
 use super::{sat, Decimal, Real};
-use crate::hash::StateHasher;
+use crate::hash::StateSink;
 
 pub type I16F16 = fixed::types::I16F16;
 pub type I32F32 = fixed::types::I32F32;
@@ -319,8 +319,16 @@ macro_rules! impl_fixed {
             const LANES: Option<crate::num::Lanes<Self>> = $lanes;
 
             #[inline]
-            fn hash_bytes(self, out: &mut StateHasher) {
+            fn hash_bytes<S: StateSink>(self, out: &mut S) {
                 out.write_bytes(&self.to_bits().to_le_bytes());
+            }
+
+            const HASH_BYTES: usize = std::mem::size_of::<$R>();
+
+            fn from_hash_bytes(b: &[u8]) -> Self {
+                let mut raw = [0u8; std::mem::size_of::<$R>()];
+                raw.copy_from_slice(b);
+                <$T>::from_bits(<$R>::from_le_bytes(raw))
             }
 
             fn to_f64(self) -> f64 {

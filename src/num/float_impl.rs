@@ -4,7 +4,7 @@
 //! saturate and are counted, so runaway cases stay finite here too.
 
 use super::{sat, Decimal, Real};
-use crate::hash::StateHasher;
+use crate::hash::StateSink;
 
 const LIMIT: f64 = 2147483648.0; // 2^31
 
@@ -133,8 +133,14 @@ impl Real for f64 {
     fn acc_finish(acc: f64) -> Self {
         clamp(acc)
     }
-    fn hash_bytes(self, out: &mut StateHasher) {
+    fn hash_bytes<S: StateSink>(self, out: &mut S) {
         out.write_bytes(&self.to_bits().to_le_bytes());
+    }
+    const HASH_BYTES: usize = 8;
+    fn from_hash_bytes(b: &[u8]) -> Self {
+        let mut raw = [0u8; 8];
+        raw.copy_from_slice(b);
+        f64::from_bits(u64::from_le_bytes(raw))
     }
     fn to_f64(self) -> f64 {
         self

@@ -157,8 +157,12 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     /// 32 bits, which implement [`Raw32`] (so no other format can be read as lanes).
     const LANES: Option<Lanes<Self>> = None;
 
-    /// The bits of the value in little-endian order, for the state hash.
-    fn hash_bytes(self, out: &mut crate::hash::StateHasher);
+    /// The bits of the value in little-endian order, for the state hash and checkpoints.
+    fn hash_bytes<S: crate::hash::StateSink>(self, out: &mut S);
+    /// How many bytes [`Real::hash_bytes`] writes.
+    const HASH_BYTES: usize;
+    /// The value whose [`Real::hash_bytes`] are `b` (`HASH_BYTES` long): a checkpoint read back.
+    fn from_hash_bytes(b: &[u8]) -> Self;
     /// For output (CSV, plots, messages) only: never fed back into the state.
     fn to_f64(self) -> f64;
 }

@@ -4,13 +4,15 @@
 //! accuracy comparison can match the same particle across runs.
 
 mod particles;
+mod tape;
 mod vortices;
 
 pub use particles::{Kind, Particles};
+pub use tape::{Tape, TapeError};
 pub use vortices::{NewVortex, Phase, Vortices};
 
 use crate::fuel::FuelState;
-use crate::hash::StateHasher;
+use crate::hash::{StateHasher, StateSink};
 use crate::num::Real;
 use crate::rng::Stream;
 
@@ -37,24 +39,29 @@ impl<N: Real> World<N> {
     /// position of every random stream.
     pub fn hash(&self) -> u64 {
         let mut h = StateHasher::new();
+        self.write_state(&mut h);
+        h.finish()
+    }
+
+    /// Every bit of the state, in the hash's order: into the hasher, or onto a tape.
+    fn write_state<S: StateSink>(&self, h: &mut S) {
         h.write_u64(self.step);
         h.write_u64(self.next_particle_id);
         h.write_u64(self.next_vortex_id);
-        self.particles.hash_into(&mut h);
-        self.vortices.hash_into(&mut h);
-        self.birth_rng.hash_into(&mut h);
+        self.particles.hash_into(h);
+        self.vortices.hash_into(h);
+        self.birth_rng.hash_into(h);
         h.write_len(self.source_rngs.len());
         for r in &self.source_rngs {
-            r.hash_into(&mut h);
+            r.hash_into(h);
         }
         h.write_len(self.fuels.len());
         for f in &self.fuels {
-            f.hash_into(&mut h);
+            f.hash_into(h);
         }
         for r in &self.fuel_rngs {
-            r.hash_into(&mut h);
+            r.hash_into(h);
         }
-        h.finish()
     }
 }
 
@@ -113,7 +120,7 @@ impl<N: Real> World<N> {
     }
 }
 
-pub fn hash_vec<N: Real>(h: &mut StateHasher, v: &[N]) {
+pub fn hash_vec<N: Real, S: StateSink>(h: &mut S, v: &[N]) {
     h.write_len(v.len());
     for x in v {
         x.hash_bytes(h);

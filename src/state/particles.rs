@@ -1,5 +1,5 @@
 use super::{compact, hash_vec};
-use crate::hash::StateHasher;
+use crate::hash::StateSink;
 use crate::num::Real;
 
 /// Flame and smoke particles. `vx, vy` is the velocity computed in the last step: by eq. (6)
@@ -81,7 +81,7 @@ impl<N: Real> Particles<N> {
         );
     }
 
-    pub fn hash_into(&self, h: &mut StateHasher) {
+    pub fn hash_into<S: StateSink>(&self, h: &mut S) {
         h.write_len(self.id.len());
         for &id in &self.id {
             h.write_u64(id);
@@ -103,7 +103,7 @@ impl<N: Real> Particles<N> {
 }
 
 /// A particle's kind.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
     Flame = 0,

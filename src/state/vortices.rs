@@ -1,5 +1,5 @@
 use super::{compact, hash_vec};
-use crate::hash::StateHasher;
+use crate::hash::StateSink;
 use crate::num::Real;
 
 /// Where a vortex is in its life cycle (docs/method.md §2.3-2.4, eqs. (3)-(4)).
@@ -118,7 +118,7 @@ impl<N: Real> Vortices<N> {
         compact(&mut self.death_speed, keep);
     }
 
-    pub fn hash_into(&self, h: &mut StateHasher) {
+    pub fn hash_into<S: StateSink>(&self, h: &mut S) {
         h.write_len(self.id.len());
         for &id in &self.id {
             h.write_u64(id);
