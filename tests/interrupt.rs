@@ -12,7 +12,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_kaen");
 
 /// A scene that would run for a long time: a busy source and traces, so each step writes
 /// rows to every CSV.
-const LONG: &str = "name = \"long\"\nsteps = 10000000\ndt = 0.02\nseed = 5\n[domain]\nwidth = 4.0\nheight = 4.0\n[vortices.random]\nrate = 30.0\nradius_min = 0.05\nradius_max = 0.5\nv_max_min = 0.2\nv_max_max = 0.8\ngrowth_time = 0.1\ndecay_speed = 0.3\ndeath_speed = 0.05\n[particles]\nalpha = 0.95\nbeta = 0.01\nD = 0.1\nH = 20.0\nflame_death_temp = 0.3\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\njitter = 0.05\nrate = 40\nT0 = 1.0\n[output]\ntrace_particles = [0, 3, 7]\ntrace_vortices = \"all\"\n";
+const LONG: &str = "name = \"long\"\nsteps = 10000000\ndt = 0.02\nseed = 5\n[domain]\nwidth = 4.0\nheight = 4.0\n[vortices.random]\nrate = 30.0\nradius_min = 0.05\nradius_max = 0.5\nv_max_min = 0.2\nv_max_max = 0.8\ngrowth_time = 0.1\ndecay_speed = 0.3\ndeath_speed = 0.05\n[particles]\nalpha = 0.95\nbeta = 0.01\nD = 0.1\nH = 20.0\nflame_death_temp = 0.3\nflame_lifetime = 2.0\n[[source]]\nshape = \"point\"\nx = 2.0\ny = 1.0\njitter = 0.05\nrate = 40\nT0 = 1.0\n[output]\ntrace_particles = [0, 3, 7]\ntrace_vortices = \"all\"\n";
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("kaen-int-{tag}-{}", std::process::id()));

@@ -24,6 +24,9 @@ crate::section! {
 impl Wind<Val> {
     /// `[wind]`: `vx`, `vy` (default 0) and `keys = [{time, vx, vy}, ...]`.
     pub fn load(t: &Tab, dt: &Val) -> Result<Wind<Val>, SceneError> {
+        // Keyframes set the wind at every step: a constant beside them would never blow.
+        t.exclusive("vx", "keys")?;
+        t.exclusive("vy", "keys")?;
         Ok(Wind {
             vx: t.num_or("vx", "0", Check::Any)?,
             vy: t.num_or("vy", "0", Check::Any)?,

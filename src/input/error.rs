@@ -13,9 +13,11 @@ pub struct SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Always one line: messages from the TOML parser may carry newlines.
-        let msg = self.msg.replace('\n', " ");
+        // Always one line, and nothing a terminal would act on: messages from the TOML
+        // parser may carry newlines, and keys and messages may quote any byte of the file.
+        let msg = clean(&self.msg.replace('\n', " "));
         let msg = msg.trim();
+        let key = clean(&self.key);
         if self.line == 0 {
             // Not about a place in the file (it could not be read at all).
             write!(f, "{}: {}", self.file, msg)
@@ -25,13 +27,23 @@ impl fmt::Display for SceneError {
             write!(
                 f,
                 "{}:{}:{}: key `{}`: {}",
-                self.file, self.line, self.col, self.key, msg
+                self.file, self.line, self.col, key, msg
             )
         }
     }
 }
 
 impl std::error::Error for SceneError {}
+
+/// Control characters written as escapes (`\u{1b}`), everything else as it is.
+fn clean(s: &str) -> String {
+    s.chars()
+        .map(|c| match c.is_control() {
+            true => c.escape_default().to_string(),
+            false => c.to_string(),
+        })
+        .collect()
+}
 
 /// Where a value sits in its file (1-based line and column).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -42,10 +54,15 @@ pub struct Loc {
 
 impl Loc {
     pub fn of_offset(src: &str, offset: usize) -> Loc {
-        let offset = offset.min(src.len());
+        let mut offset = offset.min(src.len());
+        while !src.is_char_boundary(offset) {
+            offset -= 1;
+        }
         let before = &src[..offset];
         let line = before.matches('\n').count() + 1;
-        let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+        // Columns count characters, not bytes (a key after `é` or `火` is where it looks).
+        let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+        let col = before[line_start..].chars().count() + 1;
         Loc { line, col }
     }
 }
@@ -60,11 +77,23 @@ pub fn key_at(src: &str, offset: usize) -> String {
         .map(|i| offset + i)
         .unwrap_or(src.len());
     let line = &src[line_start..line_end];
-    let key = line
-        .split_once('=')
-        .map(|(k, _)| k.trim().to_string())
-        .filter(|k| !k.starts_with('['))
-        .unwrap_or_default();
+    if line.trim_start().starts_with('#') {
+        // A comment: the place is in the table, not at a key.
+        return table_at(src, line_start);
+    }
+    if line.trim_start().starts_with('[') {
+        // A table header: the key is the table it names.
+        return line
+            .trim()
+            .trim_matches(|c| c == '[' || c == ']')
+            .trim()
+            .to_string();
+    }
+    // `key = value`, or a key whose `=` is missing (its first word).
+    let key = match line.split_once('=') {
+        Some((k, _)) => k.trim().to_string(),
+        None => line.split_whitespace().next().unwrap_or("").to_string(),
+    };
     let header = table_at(src, line_start);
     match (header.is_empty(), key.is_empty()) {
         (_, true) => header,

@@ -166,20 +166,18 @@ impl<'a> Doc<'a> {
         Ok(())
     }
 
-    /// A duration in whole steps: round(t / dt), at least `min`.
+    /// A duration in whole steps: round(t / dt), in [min, MAX_STEPS].
     pub fn steps_of(&self, t: &Val, dt: &Val, min: u64) -> Result<u64, SceneError> {
-        let n = t.d.div_round(dt.d).unwrap_or(0);
-        if n < min as i128 || n > crate::scene::MAX_STEPS as i128 {
-            return Err(self.err_loc(
-                t.loc,
-                &t.key,
-                format!(
-                    "{} is {} steps of dt = {}: must be at least {min} step(s)",
-                    t.d, n, dt.d
-                ),
-            ));
-        }
-        Ok(n as u64)
+        let max = crate::scene::MAX_STEPS;
+        let n = t.d.div_round(dt.d);
+        let bound = match n {
+            Some(n) if n < min as i128 => format!("at least {min} step(s)"),
+            Some(n) if n <= max as i128 => return Ok(n as u64),
+            _ => format!("at most {max} steps"),
+        };
+        let steps = n.map_or("too many".to_string(), |n| n.to_string());
+        let msg = format!("{} is {steps} steps of dt = {}: must be {bound}", t.d, dt.d);
+        Err(self.err_loc(t.loc, &t.key, msg))
     }
 
     /// Refuses the first key of the file (in file order) that no loader read.
@@ -278,6 +276,26 @@ fn kind(v: &DeValue<'_>) -> String {
 }
 
 impl<'d> Tab<'d> {
+    /// Refuses a table that gives both `a` and `b`, which say the same thing two ways (at
+    /// the second, in file order).
+    pub fn exclusive(&self, a: &str, b: &str) -> Result<(), SceneError> {
+        let at = |k: &str| {
+            self.table
+                .iter()
+                .find(|(key, _)| key.get_ref() == k)
+                .map(|(key, _)| key.span().start)
+        };
+        let (Some(x), Some(y)) = (at(a), at(b)) else {
+            return Ok(());
+        };
+        let (first, second, later) = if x < y { (a, b, y) } else { (b, a, x) };
+        let msg = format!(
+            "contradicts `{}`: give one of `{first}` and `{second}`, not both",
+            self.key(first)
+        );
+        Err(self.doc.err_at(later, &self.key(second), msg))
+    }
+
     pub fn doc(&self) -> &'d Doc<'d> {
         self.doc
     }
@@ -314,6 +332,16 @@ impl<'d> Tab<'d> {
         let (k, v) = self.table.iter().find(|(k, _)| k.get_ref() == key)?;
         self.doc.read.borrow_mut().insert(k.span().start);
         Some(v)
+    }
+
+    /// Where `key`'s value is (the table's start when it is absent).
+    pub fn loc_of(&self, key: &str) -> Loc {
+        let at = self
+            .table
+            .iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map_or(self.at, |(_, v)| v.span().start);
+        Loc::of_offset(self.doc.src, at)
     }
 
     pub fn has(&self, key: &str) -> bool {
@@ -516,6 +544,11 @@ impl<'d> Tab<'d> {
                 path: self.key(key),
                 at: v.span().start,
             })),
+            DeValue::Array(a) if a.iter().all(|e| matches!(e.get_ref(), DeValue::Table(_))) => {
+                let full = self.key(key);
+                let msg = format!("[[{full}]] must be [{full}]: it is one table, not a list");
+                Err(self.doc.err_at(v.span().start, &full, msg))
+            }
             _ => Err(self.invalid(key, v, "a table")),
         }
     }
@@ -548,7 +581,7 @@ impl<'d> Tab<'d> {
                     path: format!("{full}[{i}]"),
                     at: e.span().start,
                 }),
-                _ => Err(self.invalid(key, e, "a table")),
+                _ => Err(self.invalid(&format!("{key}[{i}]"), e, "a table")),
             })
             .collect()
     }

@@ -121,6 +121,11 @@ fn scene(t: &Tab) -> Result<Scene, SceneError> {
     let vortices = VortexConsts::load(t.table("vortices")?, &dt, &domain)?;
     let particles = ParticleConsts::load(t.table("particles")?, &dt)?;
     let sources = sources(t, &dt)?;
+    let rate_locs = t
+        .tables("source")?
+        .iter()
+        .map(|s| s.loc_of("rate"))
+        .collect();
     let obstacles = t
         .tables("obstacle")?
         .iter()
@@ -151,6 +156,8 @@ fn scene(t: &Tab) -> Result<Scene, SceneError> {
         output,
         approx,
         render,
+        rate_locs,
+        max_particles: super::budget::DEFAULT_MAX_PARTICLES,
     };
     check_substeps(t, &sc)?;
     Ok(sc)

@@ -9,6 +9,7 @@
 //! is documented in `docs/scene-format.md`.
 
 pub mod approx;
+pub mod budget;
 mod load;
 pub mod output;
 pub mod params;
@@ -54,4 +55,10 @@ pub struct Scene {
     pub approx: Approximations,
     /// Pictures, if the scene asks for them.
     pub render: Option<RenderOpts>,
+    /// Where each source's `rate` is in the file (for the bound of [`budget`]).
+    #[serde(skip)]
+    pub rate_locs: budget::RateLocs,
+    /// The most live particles (and vortices) the scene may reach: `--max-particles`.
+    #[serde(skip)]
+    pub max_particles: u64,
 }

@@ -79,6 +79,7 @@ impl OutputOpts<Val> {
                 fuel_every: 10,
             });
         };
+        t.exclusive("radius_bins", "radius_edges")?;
         Ok(OutputOpts {
             radius_bins: t.int_or("radius_bins", 12, 1, MAX_BINS)? as u32,
             radius_edges: radius_edges(&t)?,
@@ -101,7 +102,9 @@ fn radius_edges(t: &Tab) -> Result<Option<Vec<Val>>, SceneError> {
         }
     }
     if edges.len() < 2 {
-        return Err(t.err_here("radius_edges needs at least two edges"));
+        let at = t.loc_of("radius_edges");
+        let msg = format!("{} edge(s): needs at least two", edges.len());
+        return Err(t.doc().err_loc(at, &t.key("radius_edges"), msg));
     }
     Ok(Some(edges))
 }
