@@ -33,3 +33,6 @@ pub const VERSION_LONG: &str = concat!(
     env!("KAEN_GIT_COMMIT"),
     ")"
 );
+/// The rules hash of checkpoints: the simulation's sources and the locked dependencies
+/// (`build.rs`); a checkpoint resumes only under the same rules hash.
+pub const RULES_HASH: &str = env!("KAEN_RULES_HASH");

@@ -54,6 +54,10 @@ struct Common {
     /// Worker threads (default: all cores). Results are identical at any count.
     #[arg(long)]
     threads: Option<usize>,
+    /// The most live particles (and vortices) the scene may reach, by the bound of
+    /// docs/scene-format.md ("Limits"); a scene that could pass it is refused at load.
+    #[arg(long, value_name = "N", default_value_t = scene::budget::DEFAULT_MAX_PARTICLES)]
+    max_particles: u64,
 }
 
 /// The arguments of `kaen accuracy` and `kaen scaling`.
@@ -107,6 +111,28 @@ enum Cmd {
         /// (dumps/state_NNNNNNNN.npz; docs/outputs.md).
         #[arg(long, value_name = "K")]
         dump_every: Option<u64>,
+        /// Write a checkpoint every K steps (checkpoints/step_NNNNNNNN.ckpt), from which
+        /// `kaen resume` continues the run to the same bits.
+        #[arg(long, value_name = "K")]
+        checkpoint_every: Option<u64>,
+    },
+    /// Continue a run from its last checkpoint (or --from STEP): the same final hash and
+    /// the same CSVs, byte for byte, as a run that was never stopped.
+    Resume {
+        /// The run's output folder (or the `<out>.partial-<pid>` folder a killed run left).
+        dir: PathBuf,
+        /// Run to this step instead of the scene's steps (extends a finished run).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Resume from the checkpoint of this step instead of the last.
+        #[arg(long, value_name = "STEP")]
+        from: Option<u64>,
+        /// Worker threads (default: all cores). Results are identical at any count.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Write one rendered frame of a scene at a step.
     Render {
@@ -219,8 +245,16 @@ fn load(c: &Common) -> Result<Scene, ExitCode> {
         sc.steps = n;
     }
     if let Some(s) = c.seed {
+        if s > i64::MAX as u64 {
+            let msg = format!("{s} must lie in [0, {}] (as the scene's `seed`)", i64::MAX);
+            return Err(cli_error(&c.scene, "seed", &msg));
+        }
         sc.seed = s;
     }
+    if c.max_particles == 0 {
+        return Err(cli_error(&c.scene, "max-particles", "must be at least 1"));
+    }
+    sc.max_particles = c.max_particles;
     if let Some(f) = &c.numeric {
         sc.numeric = Numeric::parse(f).ok_or_else(|| {
             cli_error(
@@ -247,7 +281,25 @@ fn main() -> ExitCode {
             quiet,
             force,
             dump_every,
-        } => run(&common, out, explain, quiet, force, dump_every),
+            checkpoint_every,
+        } => run(
+            &common,
+            out,
+            explain,
+            RunFlags {
+                quiet,
+                force,
+                dump_every,
+                checkpoint_every,
+            },
+        ),
+        Cmd::Resume {
+            dir,
+            steps,
+            from,
+            threads,
+            quiet,
+        } => resume(&dir, steps, from, threads, quiet),
         Cmd::Render {
             common,
             step,
@@ -311,23 +363,40 @@ fn warn_imprecise(sc: &Scene) {
     }
 }
 
-/// `kaen run`: the outputs of a scene, or with `--explain` its passes.
-fn run(
-    common: &Common,
-    out: Option<PathBuf>,
-    explain: bool,
+/// The flags of `kaen run` that are not about the scene.
+struct RunFlags {
     quiet: bool,
     force: bool,
     dump_every: Option<u64>,
-) -> ExitCode {
-    if dump_every.is_some_and(|k| k == 0 || k > scene::MAX_STEPS as u64) {
-        let msg = format!("must lie in [1, {}]", scene::MAX_STEPS);
-        return cli_error(&common.scene, "dump-every", &msg);
+    checkpoint_every: Option<u64>,
+}
+
+/// `kaen run`: the outputs of a scene, or with `--explain` its passes.
+fn run(common: &Common, out: Option<PathBuf>, explain: bool, f: RunFlags) -> ExitCode {
+    for (flag, k) in [
+        ("dump-every", f.dump_every),
+        ("checkpoint-every", f.checkpoint_every),
+    ] {
+        if k.is_some_and(|k| k == 0 || k > scene::MAX_STEPS as u64) {
+            let msg = format!("must lie in [1, {}]", scene::MAX_STEPS);
+            return cli_error(&common.scene, flag, &msg);
+        }
     }
     let sc = match load(common) {
         Ok(s) => s,
         Err(code) => return code,
     };
+    // The scene as checkpoints keep it: the text just loaded and the overrides.
+    let source = f.checkpoint_every.map(|_| run::checkpoint::SceneSource {
+        file: common.scene.clone(),
+        text: std::fs::read_to_string(&common.scene).unwrap_or_default(),
+        overrides: run::checkpoint::Overrides {
+            steps: common.steps,
+            seed: common.seed,
+            numeric: common.numeric.clone(),
+            max_particles: Some(common.max_particles),
+        },
+    });
     if explain {
         return match run::explain(&sc) {
             Ok(text) => {
@@ -343,9 +412,11 @@ fn run(
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sc.name));
     let opts = RunOpts {
         out: out.clone(),
-        progress: !quiet,
-        force,
-        dump_every,
+        progress: !f.quiet,
+        force: f.force,
+        dump_every: f.dump_every,
+        checkpoint_every: f.checkpoint_every,
+        source,
     };
     run::interrupt::install();
     match run::run(&sc, &opts) {
@@ -370,6 +441,42 @@ fn run(
                 out.display()
             );
             ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `kaen resume`: a run continued from a checkpoint.
+fn resume(
+    dir: &std::path::Path,
+    steps: Option<u64>,
+    from: Option<u64>,
+    threads: Option<usize>,
+    quiet: bool,
+) -> ExitCode {
+    let place = dir.display().to_string();
+    if let Some(n) = steps.filter(|&n| n == 0 || n > scene::MAX_STEPS as u64) {
+        let msg = format!("{n} must lie in [1, {}]", scene::MAX_STEPS);
+        return cli_error(&place, "steps", &msg);
+    }
+    if let Err(code) = set_threads(&place, threads) {
+        return code;
+    }
+    run::interrupt::install();
+    match run::resume(dir, steps, from, !quiet) {
+        Ok((sc, r, at)) => {
+            let code = r.interrupted.unwrap_or(0);
+            println!(
+                "{}: resumed at step {}, {} at step {} of {}, final hash {}; outputs in {}",
+                sc.name,
+                r.summary["resumed_from"],
+                if code == 0 { "finished" } else { "interrupted" },
+                r.summary["last_step"],
+                sc.steps,
+                kaen::hash::hex(r.final_hash),
+                at.display()
+            );
+            ExitCode::from(code)
         }
         Err(e) => run_failed(e),
     }

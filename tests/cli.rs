@@ -66,7 +66,7 @@ fn run_writes_every_output() {
     assert!(summary["pass_seconds"]["neighbours"].is_number());
     // Provenance: the layout's version, the binary, the machine, the command line, and the
     // scene as it ran, defaults filled in (D1 was not given: it is D), decimals exact.
-    assert_eq!(summary["schema_version"], 2);
+    assert_eq!(summary["schema_version"], 3);
     assert_eq!(summary["interrupted"], false);
     assert_eq!(summary["last_step"], 30);
     let prov = &summary["provenance"];

@@ -27,7 +27,7 @@ fn golden_frame_hashes_of_campfire() {
             out: out.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         },
     )
     .unwrap();
@@ -63,7 +63,7 @@ fn one_frame_equals_the_runs_frame() {
             out: out.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         },
     )
     .unwrap();
@@ -92,7 +92,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
             out: oa.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         },
     )
     .unwrap();
@@ -102,7 +102,7 @@ fn no_pictures_cost_nothing_and_change_no_bit() {
             out: ob.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         },
     )
     .unwrap();
@@ -184,7 +184,7 @@ fn the_gif_plays_in_real_time_or_at_gif_fps() {
             out: out.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         };
         run(&sc, &opts).unwrap();
         let gif = std::fs::read(out.join("animation.gif")).unwrap();

@@ -42,7 +42,7 @@ fn summary_of(src: &str, tag: &str) -> serde_json::Value {
             out: dir.clone(),
             progress: false,
             force: false,
-            dump_every: None,
+            ..RunOpts::default()
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));

@@ -11,7 +11,7 @@ use crate::num::{exact, Decimal};
 use crate::scene::Kind;
 use crate::state::Particles;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
     pub a: (i64, i64),
     pub b: (i64, i64),

@@ -45,6 +45,29 @@ impl Csv {
         Ok(c)
     }
 
+    /// Opens a file a resumed run appends to (it was cut back to the checkpoint's length);
+    /// a file that is not there is created with its header.
+    pub fn append(path: PathBuf, header: &[&str]) -> Result<Csv, RunError> {
+        if !path.exists() {
+            return Self::create(path, header);
+        }
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| io(&path, e))?;
+        let pending = Vec::new();
+        let w = csv::Writer::from_writer(StepFile { file, pending });
+        Ok(Csv { path, w })
+    }
+
+    /// [`Csv::create`], or [`Csv::append`] for a resumed run.
+    pub fn open(path: PathBuf, header: &[&str], resume: bool) -> Result<Csv, RunError> {
+        match resume {
+            true => Self::append(path, header),
+            false => Self::create(path, header),
+        }
+    }
+
     pub fn row<I: IntoIterator<Item = T>, T: AsRef<[u8]>>(&mut self, r: I) -> Result<(), RunError> {
         self.w.write_record(r).map_err(|e| io(&self.path, e))
     }

@@ -18,7 +18,7 @@ use crate::vortex::life::RandomP;
 use std::path::Path;
 
 /// Time series collected during the run (output only).
-#[derive(Default)]
+#[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Series {
     pub time: Vec<f64>,
     pub vortices: Vec<f64>,

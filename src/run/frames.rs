@@ -89,6 +89,15 @@ impl<N: Real> Exposure<N> {
     }
 }
 
+/// What frames a run has drawn, as a checkpoint keeps it: the exposure's streamlines and
+/// the hashes and clamp count of the frames written.
+#[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct FramesState {
+    ring: Vec<Vec<Segment>>,
+    hashes: Vec<(u64, u64)>,
+    clamped: u64,
+}
+
 pub struct FrameWriter<N: Real> {
     pub exposure: Exposure<N>,
     dir: PathBuf,
@@ -106,7 +115,15 @@ fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
 }
 
 impl<N: Real> FrameWriter<N> {
-    pub fn open(dir: &Path, opts: RenderOpts, eng: &Engine<N>) -> Result<FrameWriter<N>, RunError> {
+    /// Opens the frames of a new run, or with `resume` those of a resumed one: the exposure
+    /// taken up, and the GIF made again from the frames already written (a GIF cannot be
+    /// appended to), so that it is the same bytes as the one a run never stopped writes.
+    pub fn open(
+        dir: &Path,
+        opts: RenderOpts,
+        eng: &Engine<N>,
+        resume: Option<FramesState>,
+    ) -> Result<FrameWriter<N>, RunError> {
         let frames = dir.join("frames");
         std::fs::create_dir_all(&frames).map_err(io(&frames))?;
         let gif_path = dir.join("animation.gif");
@@ -125,7 +142,7 @@ impl<N: Real> FrameWriter<N> {
         } else {
             None
         };
-        Ok(FrameWriter {
+        let mut fw = FrameWriter {
             exposure: Exposure::new(opts, eng),
             dir: frames,
             gif,
@@ -133,7 +150,39 @@ impl<N: Real> FrameWriter<N> {
             hashes: Vec::new(),
             clamped: 0,
             last_profile: None,
-        })
+        };
+        if let Some(st) = resume {
+            fw.exposure.ring = st.ring.into();
+            fw.clamped = st.clamped;
+            for &(step, _) in &st.hashes {
+                let path = fw.dir.join(format!("{step:05}.png"));
+                let (w, h, rgb) = read_frame(&path)?;
+                fw.gif_frame(w, h, &rgb, eng)?;
+            }
+            fw.hashes = st.hashes;
+        }
+        Ok(fw)
+    }
+
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> FramesState {
+        FramesState {
+            ring: self.exposure.ring.iter().cloned().collect(),
+            hashes: self.hashes.clone(),
+            clamped: self.clamped,
+        }
+    }
+
+    /// One frame onto the GIF, if the run makes one.
+    fn gif_frame(&mut self, w: u32, h: u32, rgb: &[u8], eng: &Engine<N>) -> Result<(), RunError> {
+        let Some(enc) = &mut self.gif else {
+            return Ok(());
+        };
+        let mut frame = gif::Frame::from_rgb_speed(w as u16, h as u16, rgb, 10);
+        let real_time = eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0;
+        frame.delay =
+            (self.exposure.opts.gif_delay_cs).unwrap_or_else(|| real_time.round().max(2.0) as u16);
+        enc.write_frame(&frame).map_err(io(&self.gif_path))
     }
 
     /// After a step: keeps its streamlines, and writes a frame when one is due.
@@ -156,15 +205,28 @@ impl<N: Real> FrameWriter<N> {
         write_png(&path, f.width, f.height, &f.rgb).map_err(RunError::Io)?;
         self.hashes.push((step, f.hash()));
         self.clamped += f.clamped;
-        if let Some(enc) = &mut self.gif {
-            let mut frame = gif::Frame::from_rgb_speed(f.width as u16, f.height as u16, &f.rgb, 10);
-            let real_time = eng.params.dt.to_f64() * self.exposure.opts.every as f64 * 100.0;
-            frame.delay = (self.exposure.opts.gif_delay_cs)
-                .unwrap_or_else(|| real_time.round().max(2.0) as u16);
-            enc.write_frame(&frame).map_err(io(&self.gif_path))?;
-        }
-        Ok(())
+        self.gif_frame(f.width, f.height, &f.rgb, eng)
     }
+}
+
+/// A frame kaen wrote, read back (for the GIF of a resumed run).
+fn read_frame(path: &Path) -> Result<(u32, u32, Vec<u8>), RunError> {
+    let bad = |e: String| {
+        RunError::Refused(format!(
+            "{}: cannot be read to resume the run: {e}",
+            path.display()
+        ))
+    };
+    let f = File::open(path).map_err(|e| bad(e.to_string()))?;
+    let dec = png::Decoder::new(std::io::BufReader::new(f));
+    let mut r = dec.read_info().map_err(|e| bad(e.to_string()))?;
+    let size = r
+        .output_buffer_size()
+        .ok_or_else(|| bad("too large".into()))?;
+    let mut buf = vec![0; size];
+    let info = r.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
+    buf.truncate(info.buffer_size());
+    Ok((info.width, info.height, buf))
 }
 
 /// Plot points (x, y).

@@ -2,11 +2,13 @@
 //! out. Everything is written into `<out>.partial-<pid>` and moved into place only when the
 //! run has finished, so a failed run never leaves a half-written output directory.
 
+pub mod checkpoint;
 mod csvfile;
 pub mod plot;
 mod progress;
 pub mod radius_law;
 mod record;
+pub use record::Recorded;
 pub mod stats;
 mod traces;
 
@@ -19,7 +21,7 @@ use progress::Progress;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOpts {
     pub out: PathBuf,
     pub progress: bool,
@@ -28,6 +30,11 @@ pub struct RunOpts {
     pub force: bool,
     /// Write the particle and vortex state as NPZ every this many steps (`dumps/`).
     pub dump_every: Option<u64>,
+    /// Write a checkpoint every this many steps (`checkpoints/`; see [`checkpoint`]).
+    pub checkpoint_every: Option<u64>,
+    /// The scene's text and overrides, which checkpoints keep (None: the scene file is
+    /// read again when the first checkpoint is written).
+    pub source: Option<checkpoint::SceneSource>,
 }
 
 #[derive(Debug)]
@@ -108,8 +115,9 @@ pub fn explain(scene: &Scene) -> Result<String, SceneError> {
     crate::with_numeric!(scene.numeric, N => {
         let params = Params::<N>::from_scene(scene)?;
         let eng = Engine::new(params);
+        let peak = crate::scene::budget::Peak::of(scene, &scene.rate_locs);
         Ok(format!(
-            "scene {} ({} steps, {}, {} substep(s), {} kernels):\n{}approximations: {}\n{}",
+            "scene {} ({} steps, {}, {} substep(s), {} kernels):\n{}approximations: {}\nat most {} live particles and {} live vortices (limit {}, --max-particles)\n{}",
             scene.name,
             scene.steps,
             N::NAME,
@@ -117,6 +125,9 @@ pub fn explain(scene: &Scene) -> Result<String, SceneError> {
             eng.kernels.name(),
             eng.plan.explain(),
             scene.approx.describe(),
+            peak.particles,
+            peak.vortices,
+            scene.max_particles,
             constants_table(&eng.params),
         ))
     })
@@ -131,30 +142,134 @@ fn run_typed<N: Real>(
         force: opts.force,
         inputs: vec![PathBuf::from(&scene.file)],
     };
+    let source = match (&opts.source, opts.checkpoint_every) {
+        (Some(s), _) => Some(s.clone()),
+        (None, Some(_)) => Some(checkpoint::SceneSource {
+            file: scene.file.clone(),
+            text: std::fs::read_to_string(&scene.file).map_err(io(Path::new(&scene.file)))?,
+            overrides: checkpoint::Overrides::default(),
+        }),
+        (None, None) => None,
+    };
+    let opts = RunOpts {
+        source,
+        ..opts.clone()
+    };
     outdir::write_into(&opts.out, guard, |dir| {
-        write_run::<N>(scene, params, dir, opts)
+        write_run::<N>(scene, Start::Fresh(Box::new(params)), dir, &opts)
     })
+}
+
+/// Where a run starts: at step 0, or at a checkpoint (the engine and what was recorded).
+enum Start<N: Real> {
+    Fresh(Box<Params<N>>),
+    Resume(Box<(Engine<N>, record::Recorded)>),
+}
+
+/// Continues the run in `dir` from its checkpoint at step `from` (default: the last), to
+/// the scene's steps or `steps`: every CSV cut back to the checkpoint and appended to, the
+/// plots, frames and summary made again. The run is continued where it is; a folder left
+/// by a run that was killed (`<out>.partial-<pid>`) is then moved into place as a finished
+/// run would have been.
+pub fn resume(
+    dir: &Path,
+    steps: Option<u64>,
+    from: Option<u64>,
+    progress: bool,
+) -> Result<(Scene, RunResult, PathBuf), RunError> {
+    if !outdir::is_kaen_output(dir) {
+        let msg = format!("{}: is not a folder kaen wrote", dir.display());
+        return Err(RunError::Refused(msg));
+    }
+    let all = checkpoint::list(dir);
+    let chosen = match from {
+        None => all.last(),
+        Some(s) => all.iter().find(|c| c.0 == s),
+    };
+    let Some((_, path)) = chosen else {
+        let have: Vec<String> = all.iter().map(|c| c.0.to_string()).collect();
+        let msg = match (from, have.is_empty()) {
+            (_, true) => "has no checkpoints (run it with --checkpoint-every K)".to_string(),
+            (Some(s), false) => {
+                format!("has no checkpoint at step {s} (it has {})", have.join(", "))
+            }
+            (None, false) => unreachable!("a last checkpoint exists"),
+        };
+        return Err(RunError::Refused(format!("{}: {msg}", dir.display())));
+    };
+    let ck = checkpoint::read(path)?;
+    let mut source = checkpoint::read_scene_record(dir)?;
+    if let Some(n) = steps {
+        source.overrides.steps = Some(n);
+    }
+    let scene = source.load().map_err(RunError::Scene)?;
+    if scene.steps < ck.header.step {
+        let msg = format!(
+            "{}: --steps {} is before the checkpoint's step {}",
+            dir.display(),
+            scene.steps,
+            ck.header.step
+        );
+        return Err(RunError::Refused(msg));
+    }
+    let opts = RunOpts {
+        out: dir.to_path_buf(),
+        progress,
+        force: false,
+        dump_every: ck.header.dump_every,
+        checkpoint_every: ck.header.checkpoint_every,
+        source: Some(source),
+    };
+    let result = crate::with_numeric!(scene.numeric, N => {
+        ck.check(&scene, N::NAME)?;
+        let params = Params::<N>::from_scene(&scene).map_err(RunError::Scene)?;
+        let eng = ck.engine(params)?;
+        ck.rewind(dir)?;
+        write_run::<N>(&scene, Start::Resume(Box::new((eng, ck.recorded))), dir, &opts)
+    })?;
+    let at = outdir::publish_resumed(dir, &scene.file)?;
+    Ok((scene, result, at))
 }
 
 fn write_run<N: Real>(
     scene: &Scene,
-    params: Params<N>,
+    start: Start<N>,
     dir: &Path,
     opts: &RunOpts,
 ) -> Result<RunResult, RunError> {
     let plots_dir = dir.join("plots");
     std::fs::create_dir_all(&plots_dir).map_err(io(&plots_dir))?;
-    let steps = params.steps;
-    let mut rec = record::Recorder::open(dir, &params)?;
-    let mut eng = Engine::new(params);
+    let (mut eng, recorded) = match start {
+        Start::Fresh(p) => (Engine::new(*p), None),
+        Start::Resume(b) => {
+            let (e, r) = *b;
+            (e, Some(r))
+        }
+    };
+    let resumed_from = recorded.as_ref().map(|_| eng.world.step);
+    let steps = eng.params.steps;
+    let mut rec = record::Recorder::open(dir, &eng.params, recorded.is_some())?;
+    let mut frames_state = None;
+    if let Some(mut r) = recorded {
+        frames_state = Some(r.frames.take().unwrap_or_default());
+        rec.restore(r, &eng);
+    }
     let mut frames = match &scene.render {
-        Some(o) => Some(frames::FrameWriter::open(dir, o.clone(), &eng)?),
+        Some(o) => Some(frames::FrameWriter::open(
+            dir,
+            o.clone(),
+            &eng,
+            frames_state,
+        )?),
         None => None,
     };
+    if let (Some(_), Some(source)) = (opts.checkpoint_every, &opts.source) {
+        checkpoint::write_scene_record(dir, source)?;
+    }
     let bar = Progress::new(&scene.name, steps, opts.progress);
     let started = Instant::now();
     let mut interrupted = None;
-    for _ in 0..steps {
+    while eng.world.step < steps {
         // Between steps: a signal stops the run with every output at a whole step.
         interrupted = interrupt::requested();
         if interrupted.is_some() {
@@ -169,18 +284,25 @@ fn write_run<N: Real>(
         }
         rec.after_step(&eng, rep)?;
         dump(dir, &eng.world, opts.dump_every)?;
+        save_checkpoint(dir, scene, opts, &eng, &rec, frames.as_ref())?;
         let w = &eng.world;
         bar.tick(w.step, w.particles.len(), w.vortices.len());
     }
     bar.finish();
     let wall = started.elapsed().as_secs_f64();
-    rec.flush()?;
+    rec.finish(&eng)?;
     if let Some(f) = &frames {
         ridge_profile(&plots_dir, scene, f)?;
     }
     let fitted = draw_figures(&plots_dir, &eng, &rec)?;
     let mut summary = summary(scene, &eng, &rec, frames.as_ref(), fitted, wall);
     summary["interrupted"] = interrupted.is_some().into();
+    summary["resumed_from"] = resumed_from.into();
+    summary["checkpoints"] = checkpoint::list(dir)
+        .iter()
+        .map(|c| c.0)
+        .collect::<Vec<_>>()
+        .into();
     let sum_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).map_err(io(&sum_path))?;
     std::fs::write(&sum_path, text + "\n").map_err(io(&sum_path))?;
@@ -190,6 +312,30 @@ fn write_run<N: Real>(
         summary,
         interrupted,
     })
+}
+
+/// A checkpoint at every step that is a multiple of `opts.checkpoint_every`.
+fn save_checkpoint<N: Real>(
+    dir: &Path,
+    scene: &Scene,
+    opts: &RunOpts,
+    eng: &Engine<N>,
+    rec: &record::Recorder<N>,
+    frames: Option<&frames::FrameWriter<N>>,
+) -> Result<(), RunError> {
+    let (Some(k), Some(source)) = (opts.checkpoint_every, &opts.source) else {
+        return Ok(());
+    };
+    if !eng.world.step.is_multiple_of(k) {
+        return Ok(());
+    }
+    let mut recorded = rec.recorded();
+    recorded.frames = frames.map(|f| f.state());
+    let settings = checkpoint::Settings {
+        checkpoint_every: k,
+        dump_every: opts.dump_every,
+    };
+    checkpoint::write(dir, source, settings, scene, eng, &recorded).map(|_| ())
 }
 
 /// dumps/state_NNNNNNNN.npz at every step that is a multiple of `every` (the step in eight
@@ -302,8 +448,8 @@ fn constants_json<N: Real>(p: &Params<N>) -> serde_json::Value {
 }
 
 /// summary.json's layout version: 2 added schema_version, provenance, scene_resolved,
-/// interrupted and last_step.
-pub const SUMMARY_SCHEMA: u32 = 2;
+/// interrupted and last_step; 3 added resumed_from and checkpoints.
+pub const SUMMARY_SCHEMA: u32 = 3;
 
 /// summary.json.
 fn summary<N: Real>(

@@ -137,6 +137,36 @@ impl OutDir {
     }
 }
 
+/// After `kaen resume` of a folder left by a run that was killed (`<leaf>.partial-<pid>`
+/// of a process that has ended): moves it into place as that run would have (the same
+/// rules: see the module). Any other folder was resumed where it is.
+pub fn publish_resumed(dir: &Path, scene_file: &str) -> Result<PathBuf, RunError> {
+    let Some(name) = dir.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Ok(dir.to_path_buf());
+    };
+    let Some((leaf, pid)) = name.rsplit_once(".partial-") else {
+        return Ok(dir.to_path_buf());
+    };
+    let Ok(pid) = pid.parse::<u32>() else {
+        return Ok(dir.to_path_buf());
+    };
+    if pid == std::process::id() || !process_is_gone(pid) {
+        return Ok(dir.to_path_buf());
+    }
+    let parent = parent_of(dir);
+    let me = std::process::id();
+    let out = OutDir {
+        target: parent.join(leaf),
+        partial: dir.to_path_buf(),
+        aside: parent.join(format!("{leaf}.old-{me}")),
+        guard: Guard {
+            force: false,
+            inputs: vec![PathBuf::from(scene_file)],
+        },
+    };
+    out.publish()
+}
+
 /// Checks a single output file (`kaen render --out FILE`): absent, or a file kaen wrote
 /// (a PNG it made, `kaen_png`), or anything but a folder with `force`.
 pub fn check_file(
@@ -248,7 +278,7 @@ fn classify(target: &Path) -> Existing {
 
 /// A folder kaen wrote: the marker, or (outputs of versions before the marker) a
 /// `summary.json` that names a kaen version.
-fn is_kaen_output(dir: &Path) -> bool {
+pub fn is_kaen_output(dir: &Path) -> bool {
     if dir.join(MARKER).is_file() {
         return true;
     }
@@ -278,6 +308,14 @@ fn remove_stale(parent: &Path, leaf: &str) {
         .collect();
     stale.sort();
     for (p, pid) in stale {
+        if p.join(super::checkpoint::DIR).is_dir() {
+            eprintln!(
+                "kaen: kept {}, left by process {pid}, which has ended: it holds checkpoints (`kaen resume {}` continues it)",
+                p.display(),
+                p.display()
+            );
+            continue;
+        }
         if std::fs::remove_dir_all(&p).is_ok() {
             eprintln!(
                 "kaen: removed {}, left by process {pid}, which has ended",

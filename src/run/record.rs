@@ -6,12 +6,23 @@ use super::csvfile::Csv;
 use super::figures::{self, Series};
 use super::stats::{self, fuel_rows, radius_counts, StatsRow};
 use super::stats::{FUEL_HEADER, RADIUS_HEADER, SATURATIONS_HEADER, STATS_HEADER};
-use super::traces::Traces;
+use super::traces::{ParticleTrace, Traces, VortexTrace};
 use super::RunError;
 use crate::num::Real;
 use crate::scene::params::Params;
 use crate::step::{Engine, Pass, StepReport};
+use std::collections::BTreeMap;
 use std::path::Path;
+
+/// What a run has recorded in memory (the figures' series, the traces): the output state a
+/// checkpoint keeps beside the world.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+pub struct Recorded {
+    pub series: Series,
+    pub particle_traces: BTreeMap<u64, ParticleTrace>,
+    pub vortex_traces: BTreeMap<u64, VortexTrace>,
+    pub frames: Option<super::frames::FramesState>,
+}
 
 pub struct Recorder<N: Real> {
     stats: Csv,
@@ -34,17 +45,19 @@ pub struct Recorder<N: Real> {
 }
 
 impl<N: Real> Recorder<N> {
-    pub fn open(dir: &Path, p: &Params<N>) -> Result<Recorder<N>, RunError> {
+    /// Opens the files of a new run, or with `resume` those of a resumed one (appended to).
+    pub fn open(dir: &Path, p: &Params<N>, resume: bool) -> Result<Recorder<N>, RunError> {
+        let csv = |name: &str, header: &[&str]| Csv::open(dir.join(name), header, resume);
         let fuel = match p.fuels.is_empty() {
             true => None,
-            false => Some(Csv::create(dir.join("fuel.csv"), &FUEL_HEADER)?),
+            false => Some(csv("fuel.csv", &FUEL_HEADER)?),
         };
         let edges = p.radius_edges.clone();
         let bins = edges.len() - 1;
         Ok(Recorder {
-            stats: Csv::create(dir.join("stats.csv"), &STATS_HEADER)?,
-            radius: Csv::create(dir.join("radius.csv"), &RADIUS_HEADER)?,
-            saturations: Csv::create(dir.join("saturations.csv"), &SATURATIONS_HEADER)?,
+            stats: csv("stats.csv", &STATS_HEADER)?,
+            radius: csv("radius.csv", &RADIUS_HEADER)?,
+            saturations: csv("saturations.csv", &SATURATIONS_HEADER)?,
             sat_before: [0; Pass::COUNT],
             fuel,
             fuel_every: p.output.fuel_every as u64,
@@ -53,7 +66,7 @@ impl<N: Real> Recorder<N> {
             edges,
             alive: vec![0; bins],
             born: vec![0; bins],
-            traces: Traces::open(dir, &p.output)?,
+            traces: Traces::open(dir, &p.output, resume)?,
             series: Series::default(),
             steps: p.steps,
         })
@@ -101,13 +114,13 @@ impl<N: Real> Recorder<N> {
         Ok(())
     }
 
-    /// fuel.csv every `fuel_every` steps (and the last), and the maps for the figures.
+    /// fuel.csv every `fuel_every` steps, and the maps for the figures.
     fn fuel_step(&mut self, eng: &Engine<N>) -> Result<(), RunError> {
         let (w, p) = (&eng.world, &eng.params);
         let Some(fc) = &mut self.fuel else {
             return Ok(());
         };
-        if w.step.is_multiple_of(self.fuel_every) || w.step == self.steps {
+        if w.step.is_multiple_of(self.fuel_every) {
             for r in fuel_rows(w, p) {
                 fc.row(&r)?;
             }
@@ -118,6 +131,43 @@ impl<N: Real> Recorder<N> {
                 .push((w.step, figures::fuel_map(w, p)));
         }
         Ok(())
+    }
+
+    /// At the end of the run: fuel.csv's rows of the last step, if it is not one of every
+    /// `fuel_every` (written here, not in the step, so that a checkpoint of that step does
+    /// not hold them: a resumed run that goes on would not have them there).
+    pub fn finish(&mut self, eng: &Engine<N>) -> Result<(), RunError> {
+        let w = &eng.world;
+        if let Some(fc) = &mut self.fuel {
+            if !w.step.is_multiple_of(self.fuel_every) && w.step == self.steps {
+                for r in fuel_rows(w, &eng.params) {
+                    fc.row(&r)?;
+                }
+            }
+        }
+        self.flush()
+    }
+
+    /// The in-memory part of what it recorded (for a checkpoint).
+    pub fn recorded(&self) -> Recorded {
+        Recorded {
+            series: self.series.clone(),
+            particle_traces: self.traces.particles.clone(),
+            vortex_traces: self.traces.vortices.clone(),
+            frames: None,
+        }
+    }
+
+    /// Takes up the in-memory part of a checkpoint (the files are appended to), with the
+    /// engine's saturation counters at that step.
+    pub fn restore(&mut self, r: Recorded, eng: &Engine<N>) {
+        self.series = r.series;
+        // The maps are drawn at quarters of the run's steps, which a resume may extend.
+        let at = &self.map_steps;
+        self.series.fuel_maps.retain(|(s, _)| at.contains(s));
+        self.traces.particles = r.particle_traces;
+        self.traces.vortices = r.vortex_traces;
+        self.sat_before = eng.pass_saturations;
     }
 
     /// Flushes every file.

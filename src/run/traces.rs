@@ -13,6 +13,7 @@ use std::path::Path;
 /// Plots are drawn for at most this many traced ids of each kind.
 const PLOTTED: usize = 6;
 
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct ParticleTrace {
     pub kind: Kind,
     pub t0: f64,
@@ -20,7 +21,7 @@ pub struct ParticleTrace {
     pub points: Vec<(u32, f64)>,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct VortexTrace {
     pub born_step: u64,
     pub r0: f64,
@@ -64,12 +65,16 @@ pub struct Traces {
     pub vortices: BTreeMap<u64, VortexTrace>,
 }
 
-fn open(dir: &Path, name: &str, header: &[&str]) -> Result<Csv, RunError> {
-    Csv::create(dir.join(name), header)
+fn open(dir: &Path, name: &str, header: &[&str], resume: bool) -> Result<Csv, RunError> {
+    Csv::open(dir.join(name), header, resume)
 }
 
 impl Traces {
-    pub fn open<N: crate::num::Real>(dir: &Path, o: &OutputOpts<N>) -> Result<Traces, RunError> {
+    pub fn open<N: crate::num::Real>(
+        dir: &Path,
+        o: &OutputOpts<N>,
+        resume: bool,
+    ) -> Result<Traces, RunError> {
         Ok(Traces {
             p_out: if o.trace_particles.is_none() {
                 None
@@ -78,6 +83,7 @@ impl Traces {
                     dir,
                     "trace_particles.csv",
                     &["step", "id", "kind", "x", "y", "vx", "vy", "temp"],
+                    resume,
                 )?)
             },
             v_out: if o.trace_vortices.is_none() {
@@ -87,6 +93,7 @@ impl Traces {
                     dir,
                     "trace_vortices.csv",
                     &["step", "id", "x", "y", "radius", "v_r", "sign", "phase"],
+                    resume,
                 )?)
             },
             sel_p: o.trace_particles.clone(),

@@ -18,7 +18,7 @@ pub enum CellFill {
 }
 
 /// One fuel cell: centre, side, temperature, state.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Cell {
     pub x: f64,
     pub y: f64,
