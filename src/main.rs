@@ -58,6 +58,10 @@ struct Common {
     /// docs/scene-format.md ("Limits"); a scene that could pass it is refused at load.
     #[arg(long, value_name = "N", default_value_t = scene::budget::DEFAULT_MAX_PARTICLES)]
     max_particles: u64,
+    /// Override a scene key by its dotted path, checked as the file's keys are
+    /// (`--set particles.alpha=0.9 --set source[0].rate=500`); may be repeated.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
 }
 
 /// The arguments of `kaen accuracy` and `kaen scaling`.
@@ -185,6 +189,9 @@ enum Cmd {
         /// the working directory or a folder above it, or one that holds the input).
         #[arg(long)]
         force: bool,
+        /// Override a key of every figure scene by its dotted path (as `kaen run --set`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// Where two runs part: the first step whose state hash differs in their stats.csv, the
     /// state components that differ there and the statistics that differ most (exit
@@ -230,7 +237,7 @@ fn cli_error(scene: &str, key: &str, msg: &str) -> ExitCode {
 }
 
 fn load(c: &Common) -> Result<Scene, ExitCode> {
-    let mut sc = scene::load_file(&c.scene).map_err(|e| {
+    let mut sc = scene::load_file_with(&c.scene, &c.sets).map_err(|e| {
         eprintln!("{e}");
         ExitCode::from(2)
     })?;
@@ -315,6 +322,7 @@ fn main() -> ExitCode {
             experiments,
             quiet,
             force,
+            sets,
         } => figures(run::paper::FiguresOpts {
             out,
             only,
@@ -322,6 +330,7 @@ fn main() -> ExitCode {
             experiments,
             force,
             progress: !quiet,
+            sets,
         }),
         Cmd::Diff { run_a, run_b } => diff(&run_a, &run_b),
         Cmd::Hash { common, expect } => hash(&common, expect.as_deref()),
@@ -395,6 +404,7 @@ fn run(common: &Common, out: Option<PathBuf>, explain: bool, f: RunFlags) -> Exi
             seed: common.seed,
             numeric: common.numeric.clone(),
             max_particles: Some(common.max_particles),
+            sets: common.sets.clone(),
         },
     });
     if explain {

@@ -18,9 +18,12 @@ impl fmt::Display for SceneError {
         let msg = clean(&self.msg.replace('\n', " "));
         let msg = msg.trim();
         let key = clean(&self.key);
-        if self.line == 0 {
+        if self.line == 0 && key.is_empty() {
             // Not about a place in the file (it could not be read at all).
             write!(f, "{}: {}", self.file, msg)
+        } else if self.line == 0 {
+            // About a place outside the file (a `--set` of the command line).
+            write!(f, "{}: key `{}`: {}", self.file, key, msg)
         } else if self.key.is_empty() {
             write!(f, "{}:{}:{}: {}", self.file, self.line, self.col, msg)
         } else {

@@ -9,6 +9,7 @@
 //! the keys the file may have (any other key is refused at the end of loading).
 
 pub mod error;
+pub mod set;
 mod table;
 
 pub use error::{Loc, SceneError};

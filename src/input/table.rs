@@ -61,6 +61,66 @@ impl<'a> Doc<'a> {
         })
     }
 
+    /// The file's text followed by the lines of `--set` overrides ([`super::set::combine`]):
+    /// the file's tables, with each override's value in place of its key (or added, with
+    /// the tables it needs). A path that leads through something that is not a table, or to
+    /// an entry an array does not have, is an error at the override's line.
+    pub fn parse_with(
+        file: &'a str,
+        c: &'a super::set::Combined,
+        sets: &[super::set::Set],
+    ) -> Result<Doc<'a>, SceneError> {
+        let mut doc = Self::parse(file, &c.text[..c.file_len])?;
+        doc.src = &c.text;
+        for (s, padded) in sets.iter().zip(&c.padded) {
+            let at = padded.len() - padded.trim_start().len();
+            let path = s.arg.split_once('=').map_or("", |p| p.0).trim().to_string();
+            let parsed = DeTable::parse(padded).map_err(|e| {
+                let off = e.span().map_or(at, |sp| sp.start);
+                doc.err_at(off, &path, e.message().to_string())
+            })?;
+            let Some((k, v)) = parsed.into_inner().into_iter().next() else {
+                return Err(doc.err_at(at, &path, "expected KEY=VALUE"));
+            };
+            let (parents, leaf) = s.parts.split_at(s.parts.len() - 1);
+            let mut t = &mut doc.root;
+            let mut walked = String::new();
+            for (name, index) in parents {
+                walked = join(&walked, name);
+                if !t.contains_key(name.as_str()) {
+                    let span = k.span();
+                    t.insert(
+                        Spanned::new(span.clone(), name.clone().into()),
+                        Spanned::new(span, DeValue::Table(DeTable::new())),
+                    );
+                }
+                let here = &mut t.get_mut(name.as_str()).map(|v| v.get_mut());
+                let next = match (here.take(), index) {
+                    (Some(DeValue::Table(sub)), None) => Some(sub),
+                    (Some(DeValue::Array(a)), Some(i)) => {
+                        let n = a.len();
+                        match a.get_mut(*i).map(|e| e.get_mut()) {
+                            Some(DeValue::Table(sub)) => Some(sub),
+                            _ => {
+                                let msg = format!("`{walked}` has {n} entries (numbered from 0)");
+                                return Err(doc_err(file, &c.text, at, &path, msg));
+                            }
+                        }
+                    }
+                    _ => None,
+                };
+                let Some(next) = next else {
+                    let msg = format!("`{walked}` is not a table here (or needs an index [N])");
+                    return Err(doc_err(file, &c.text, at, &path, msg));
+                };
+                t = next;
+            }
+            t.remove(leaf[0].0.as_str());
+            t.insert(k, v);
+        }
+        Ok(doc)
+    }
+
     /// The same file read as a probe: a required key that is absent reads as a placeholder
     /// instead of failing, so that every loader asks for all the keys it knows. After a
     /// "missing key", a probe tells whether the table has a key no loader knows, which is
@@ -214,6 +274,17 @@ impl<'a> Doc<'a> {
     /// indices written `[]`: `source[].rate`.
     pub fn keys_read(&self) -> Vec<String> {
         self.paths.borrow().iter().cloned().collect()
+    }
+}
+
+fn doc_err(file: &str, src: &str, at: usize, key: &str, msg: String) -> SceneError {
+    let loc = Loc::of_offset(src, at);
+    SceneError {
+        file: file.to_string(),
+        line: loc.line,
+        col: loc.col,
+        key: key.to_string(),
+        msg,
     }
 }
 

@@ -42,6 +42,9 @@ pub struct Overrides {
     pub numeric: Option<String>,
     /// `--max-particles` (not part of the scene's hash).
     pub max_particles: Option<u64>,
+    /// `--set KEY=VALUE`, in order.
+    #[serde(default)]
+    pub sets: Vec<String>,
 }
 
 /// The scene of a run as a checkpoint keeps it: enough to load it again exactly.
@@ -57,8 +60,8 @@ pub struct SceneSource {
 impl SceneSource {
     /// The scene: the text loaded as the file it came from, with the overrides.
     pub fn load(&self) -> Result<Scene, crate::scene::SceneError> {
-        let mut sc = crate::scene::load_str(&self.file, &self.text)?;
         let o = &self.overrides;
+        let mut sc = crate::scene::load_str_with(&self.file, &self.text, &o.sets)?;
         if let Some(n) = o.steps {
             sc.steps = n;
         }

@@ -3,7 +3,7 @@
 //! nothing is written anywhere before a scene has passed all of them.
 
 use super::*;
-use crate::input::{Check, Doc, Tab};
+use crate::input::{set, Check, Doc, Tab};
 
 /// Counts above these are refused as absurd rather than attempted.
 pub const MAX_STEPS: i64 = 100_000_000;
@@ -22,10 +22,47 @@ pub fn load_file(path: &str) -> Result<Scene, SceneError> {
 }
 
 pub fn load_str(file: &str, src: &str) -> Result<Scene, SceneError> {
-    let doc = Doc::parse(file, src)?;
+    load_str_with(file, src, &[])
+}
+
+/// The scene file with `--set KEY=VALUE` overrides (see [`crate::input::set`]), each checked
+/// as the file's keys are; a message about one names it as its place.
+pub fn load_file_with(path: &str, sets: &[String]) -> Result<Scene, SceneError> {
+    let src = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.to_string(),
+        line: 0,
+        col: 0,
+        key: String::new(),
+        msg: format!("cannot read scene file: {e}"),
+    })?;
+    load_str_with(path, &src, sets)
+}
+
+pub fn load_str_with(file: &str, src: &str, sets: &[String]) -> Result<Scene, SceneError> {
+    let parsed = sets
+        .iter()
+        .map(|a| set::parse(a))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|msg| SceneError {
+            file: file.to_string(),
+            line: 0,
+            col: 0,
+            key: String::new(),
+            msg,
+        })?;
+    let c = set::combine(src, &parsed);
+    let place = |e: SceneError| set::locate(e, c.first_line, sets);
+    let mut sc = load_doc(file, &c, &parsed).map_err(place)?;
+    sc.set_first_line = c.first_line;
+    sc.sets = sets.to_vec();
+    Ok(sc)
+}
+
+fn load_doc(file: &str, c: &set::Combined, sets: &[set::Set]) -> Result<Scene, SceneError> {
+    let doc = Doc::parse_with(file, c, sets)?;
     let scene = match scene(&doc.root()) {
         Ok(s) => s,
-        Err(e) => return Err(misspelt(file, src, &doc, &e).unwrap_or(e)),
+        Err(e) => return Err(misspelt(file, c, sets, &doc, &e).unwrap_or(e)),
     };
     doc.finish()?;
     Ok(scene)
@@ -33,9 +70,15 @@ pub fn load_str(file: &str, src: &str) -> Result<Scene, SceneError> {
 
 /// After a missing key: a key of the same table that no loader knows, which is most likely
 /// the missing key misspelt (found by a probe, which reads the whole file).
-fn misspelt(file: &str, src: &str, failed: &Doc, e: &SceneError) -> Option<SceneError> {
+fn misspelt(
+    file: &str,
+    c: &set::Combined,
+    sets: &[set::Set],
+    failed: &Doc,
+    e: &SceneError,
+) -> Option<SceneError> {
     let table = failed.missing_in()?;
-    let probe = Doc::parse(file, src).ok()?.probe();
+    let probe = Doc::parse_with(file, c, sets).ok()?.probe();
     let _ = scene(&probe.root());
     let mut unknown = probe.unread_in(&table)?;
     let leaf = |k: &str| k.rsplit('.').next().unwrap_or(k).to_string();
@@ -158,6 +201,8 @@ fn scene(t: &Tab) -> Result<Scene, SceneError> {
         render,
         rate_locs,
         max_particles: super::budget::DEFAULT_MAX_PARTICLES,
+        set_first_line: 0,
+        sets: Vec::new(),
     };
     check_substeps(t, &sc)?;
     Ok(sc)

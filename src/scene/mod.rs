@@ -18,7 +18,9 @@ pub use crate::input::error;
 pub use crate::input::{Loc, Rect, SceneError, Val};
 pub use crate::state::Kind;
 pub use approx::Approximations;
-pub use load::{keys_read, load_file, load_str, MAX_STEPS, MAX_SUBSTEPS};
+pub use load::{
+    keys_read, load_file, load_file_with, load_str, load_str_with, MAX_STEPS, MAX_SUBSTEPS,
+};
 pub use output::{OutputOpts, Trace};
 
 use crate::domain::Domain;
@@ -61,4 +63,17 @@ pub struct Scene {
     /// The most live particles (and vortices) the scene may reach: `--max-particles`.
     #[serde(skip)]
     pub max_particles: u64,
+    /// The `--set` overrides, and the line of the scene's text where the first is (their
+    /// messages are placed at them: [`crate::input::set::locate`]).
+    #[serde(skip)]
+    pub sets: Vec<String>,
+    #[serde(skip)]
+    pub set_first_line: usize,
+}
+
+impl Scene {
+    /// A message about a value of the scene, placed at its `--set` when it came from one.
+    pub fn locate(&self, e: SceneError) -> SceneError {
+        crate::input::set::locate(e, self.set_first_line, &self.sets)
+    }
 }

@@ -63,6 +63,10 @@ pub fn min_dt<N: Real>() -> N {
 
 impl<N: Real> Params<N> {
     pub fn from_scene(sc: &Scene) -> Result<Params<N>, SceneError> {
+        Self::from_scene_here(sc).map_err(|e| sc.locate(e))
+    }
+
+    fn from_scene_here(sc: &Scene) -> Result<Params<N>, SceneError> {
         crate::scene::budget::Peak::check_scene(sc)?;
         let cv = Conv::new(&sc.file);
         let dt: N = sc.dt.convert(&cv)?;

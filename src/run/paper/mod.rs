@@ -35,6 +35,8 @@ pub struct FiguresOpts {
     pub experiments: PathBuf,
     pub force: bool,
     pub progress: bool,
+    /// `--set KEY=VALUE` overrides, applied to every figure scene.
+    pub sets: Vec<String>,
 }
 
 /// How far a figure's measured quantity lies from its formula.
@@ -181,7 +183,7 @@ pub fn figures(o: &FiguresOpts) -> Result<Vec<Outcome>, RunError> {
         let scenes = e
             .scenes
             .iter()
-            .map(|s| scene::load_file(&o.experiments.join(s).to_string_lossy()))
+            .map(|s| scene::load_file_with(&o.experiments.join(s).to_string_lossy(), &o.sets))
             .collect::<Result<Vec<_>, _>>()
             .map_err(RunError::Scene)?;
         loaded.push(scenes);
