@@ -202,6 +202,12 @@ enum Cmd {
         /// The second run's output folder.
         run_b: PathBuf,
     },
+    /// Parameter sweeps and seed ensembles (docs/sweeps.md): plan, run (all or a shard),
+    /// merge, or write Slurm jobs.
+    Sweep {
+        #[command(subcommand)]
+        cmd: SweepCmd,
+    },
     /// Print the final state hash of a scene (16 hex digits).
     Hash {
         #[command(flatten)]
@@ -209,6 +215,55 @@ enum Cmd {
         /// The hash the run must end with: exit status 1 and one line if it does not.
         #[arg(long, value_name = "HEX")]
         expect: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum SweepCmd {
+    /// Print the sweep's runs (point, seed, values) and their count.
+    Plan {
+        /// The sweep file.
+        sweep: String,
+    },
+    /// Run the sweep's runs (or one shard of them) into DIR/points/, in parallel; runs
+    /// already complete are skipped.
+    Run {
+        sweep: String,
+        /// Output folder (default: runs/sweeps/<sweep name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only share I of N (I from 0): every N-th run from the I-th. Default: from
+        /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT when both are set.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Join a sweep folder's runs into results.csv, summary.csv (mean, sd, 95 % interval
+    /// over seeds) and plots/.
+    Merge {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+    /// Write Slurm jobs for the sweep: an sbatch array of N shards and a merge job after
+    /// it (DIR/slurm/run.sbatch, merge.sbatch, submit.sh).
+    Slurm {
+        sweep: String,
+        /// Number of array tasks.
+        #[arg(long)]
+        shards: usize,
+        /// Output folder (default: runs/sweeps/<sweep name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit of each task (sbatch --time).
+        #[arg(long)]
+        time: Option<String>,
+        /// Memory of each task (sbatch --mem).
+        #[arg(long)]
+        mem: Option<String>,
     },
 }
 
@@ -334,6 +389,7 @@ fn main() -> ExitCode {
         }),
         Cmd::Diff { run_a, run_b } => diff(&run_a, &run_b),
         Cmd::Hash { common, expect } => hash(&common, expect.as_deref()),
+        Cmd::Sweep { cmd } => sweep(cmd),
     }
 }
 
@@ -452,6 +508,114 @@ fn run(common: &Common, out: Option<PathBuf>, explain: bool, f: RunFlags) -> Exi
             );
             ExitCode::SUCCESS
         }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `--shard I/N`, or Slurm's array task id and count.
+fn shard_of(file: &str, arg: Option<&str>) -> Result<Option<(usize, usize)>, ExitCode> {
+    let env = |k: &str| std::env::var(k).ok();
+    let text = match (
+        arg,
+        env("SLURM_ARRAY_TASK_ID"),
+        env("SLURM_ARRAY_TASK_COUNT"),
+    ) {
+        (Some(a), _, _) => a.to_string(),
+        (None, Some(i), Some(n)) => {
+            let min = env("SLURM_ARRAY_TASK_MIN")
+                .and_then(|m| m.parse::<usize>().ok())
+                .unwrap_or(0);
+            let i = i
+                .parse::<usize>()
+                .map(|i| i.saturating_sub(min))
+                .unwrap_or(usize::MAX);
+            format!("{i}/{n}")
+        }
+        _ => return Ok(None),
+    };
+    let parsed = text
+        .split_once('/')
+        .and_then(|(i, n)| {
+            Some((
+                i.trim().parse::<usize>().ok()?,
+                n.trim().parse::<usize>().ok()?,
+            ))
+        })
+        .filter(|&(i, n)| n >= 1 && i < n);
+    match parsed {
+        Some(s) => Ok(Some(s)),
+        None => Err(cli_error(
+            file,
+            "shard",
+            &format!("`{text}`: expected I/N with 0 <= I < N"),
+        )),
+    }
+}
+
+/// `kaen sweep`.
+fn sweep(cmd: SweepCmd) -> ExitCode {
+    use run::sweep::{self as sw, Sweep};
+    let default_out = |s: &Sweep| PathBuf::from("runs/sweeps").join(&s.name);
+    let result = match cmd {
+        SweepCmd::Plan { sweep } => Sweep::load(&sweep).map(|s| print!("{}", sw::plan(&s))),
+        SweepCmd::Run {
+            sweep,
+            out,
+            shard,
+            threads,
+        } => {
+            let shard = match shard_of(&sweep, shard.as_deref()) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            if let Err(code) = set_threads(&sweep, threads) {
+                return code;
+            }
+            Sweep::load(&sweep).and_then(|s| {
+                let dir = out.unwrap_or_else(|| default_out(&s));
+                let (ran, skipped) = sw::run(&s, &dir, shard)?;
+                let part = shard.map_or(String::new(), |(i, n)| format!(" (shard {i}/{n})"));
+                println!(
+                    "{}: {ran} runs done, {skipped} already complete{part}; in {}",
+                    s.name,
+                    dir.display()
+                );
+                Ok(())
+            })
+        }
+        SweepCmd::Merge { dir } => sw::merge(&dir).map(|(s, m)| {
+            println!(
+                "{}: {} runs of {} points merged into {}",
+                s.name,
+                m.cases,
+                m.points,
+                dir.join("results.csv").display()
+            )
+        }),
+        SweepCmd::Slurm {
+            sweep,
+            shards,
+            out,
+            partition,
+            time,
+            mem,
+        } => {
+            if shards == 0 {
+                return cli_error(&sweep, "shards", "must be at least 1");
+            }
+            Sweep::load(&sweep).and_then(|s| {
+                let dir = out.unwrap_or_else(|| default_out(&s));
+                let o = sw::SlurmOpts { shards, partition, time, mem };
+                let sdir = sw::slurm(&s, &dir, &o)?;
+                println!("{}: Slurm jobs for {} runs in {shards} shards written to {}", s.name, s.cases.len(), sdir.display());
+                println!("submit both (the merge after the array succeeds):\n  bash {}", sdir.join("submit.sh").display());
+                println!("or by hand:\n  jid=$(sbatch --parsable {})\n  sbatch --dependency=afterok:${{jid%%;*}} {}", sdir.join("run.sbatch").display(), sdir.join("merge.sbatch").display());
+                Ok(())
+            })
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => run_failed(e),
     }
 }

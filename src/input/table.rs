@@ -415,6 +415,28 @@ impl<'d> Tab<'d> {
         Loc::of_offset(self.doc.src, at)
     }
 
+    /// The table's keys, in file order.
+    pub fn keys(&self) -> Vec<String> {
+        let mut k: Vec<(usize, String)> = self
+            .table
+            .iter()
+            .map(|(k, _)| (k.span().start, k.get_ref().to_string()))
+            .collect();
+        k.sort();
+        k.into_iter().map(|k| k.1).collect()
+    }
+
+    /// The source text of `key`'s value, or of each element when it is an array (a value as
+    /// written, to be handed on as TOML).
+    pub fn raw_list(&self, key: &str) -> Option<Vec<String>> {
+        let v = self.get(key)?;
+        let text = |s: &Spanned<DeValue<'_>>| self.doc.src[s.span()].trim().to_string();
+        Some(match v.get_ref() {
+            DeValue::Array(a) => a.iter().map(text).collect(),
+            _ => vec![text(v)],
+        })
+    }
+
     pub fn has(&self, key: &str) -> bool {
         self.table.iter().any(|(k, _)| k.get_ref() == key)
     }

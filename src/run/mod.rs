@@ -519,3 +519,4 @@ pub mod paper;
 mod provenance;
 pub mod scaling;
 pub mod study;
+pub mod sweep;

@@ -16,6 +16,8 @@ pub enum Style {
     ClosedForm,
     /// Markers only.
     Points,
+    /// Vertical intervals: the points taken in pairs (x, lo), (x, hi) (error bars).
+    Interval,
 }
 
 #[derive(Clone, Debug)]
@@ -45,6 +47,17 @@ impl Series {
     pub fn points(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
         Series {
             style: Style::Points,
+            ..Series::line(name, points)
+        }
+    }
+    /// Error bars: (x, lo, hi) each drawn from lo to hi.
+    pub fn intervals(name: impl Into<String>, bars: &[(f64, f64, f64)]) -> Series {
+        let points = bars
+            .iter()
+            .flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)])
+            .collect();
+        Series {
+            style: Style::Interval,
             ..Series::line(name, points)
         }
     }
@@ -219,6 +232,12 @@ macro_rules! draw_series {
                 Style::Points => $chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, col.filled())))
                     .map_err(err)?,
+                Style::Interval => $chart
+                    .draw_series(
+                        pts.chunks_exact(2)
+                            .map(|c| PathElement::new(vec![c[0], c[1]], col.stroke_width(2))),
+                    )
+                    .map_err(err)?,
             };
             if !name.is_empty() {
                 let style = s.style;
@@ -231,6 +250,11 @@ macro_rules! draw_series {
                                 DashedPathElement::new(seg, 5, 3, col.stroke_width(1)).into_dyn()
                             }
                             Style::Line => PathElement::new(seg, col.stroke_width(2)).into_dyn(),
+                            Style::Interval => PathElement::new(
+                                vec![(x + 9, y - 6), (x + 9, y + 6)],
+                                col.stroke_width(2),
+                            )
+                            .into_dyn(),
                         }
                     });
             }

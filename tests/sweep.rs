@@ -1,0 +1,277 @@
+//! `kaen sweep` (docs/sweeps.md): the plan's cases; a sweep run in shards and merged equals
+//! the one run on one machine, byte for byte, and every case is the run `--set` makes; a
+//! job run again skips what is done; merge refuses missing runs and runs of another sweep;
+//! the Slurm scripts; the interval over seeds in closed form.
+
+use kaen::run::sweep::mean_sd_ci;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_kaen");
+const TINY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/sweeps/tiny.toml");
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kaen-sweep-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn kaen(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(BIN);
+    c.args(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+fn ok(args: &[&str], env: &[(&str, &str)]) -> String {
+    let o = kaen(args, env);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn the_plan_lists_every_point_with_every_seed() {
+    let out = ok(&["sweep", "plan", TINY], &[]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[0].contains("2 points x seeds = 4 runs"), "{out}");
+    assert_eq!(lines.len(), 5);
+    assert!(
+        lines[1].starts_with("p0000-s1  seed 1  particles.alpha=0.9"),
+        "{out}"
+    );
+    assert!(
+        lines[4].starts_with("p0001-s2  seed 2  particles.alpha=0.95"),
+        "{out}"
+    );
+}
+
+#[test]
+fn shards_merged_equal_one_machine_and_each_run_is_its_set() {
+    let d = tmp("shards");
+    let (one, many) = (d.join("one"), d.join("many"));
+    let said = ok(&["sweep", "run", TINY, "--out", one.to_str().unwrap()], &[]);
+    assert!(said.contains("4 runs done, 0 already complete"), "{said}");
+    ok(&["sweep", "merge", one.to_str().unwrap()], &[]);
+    // Three shards: by flag, and the third as Slurm's array task 2 of 3.
+    let m = many.to_str().unwrap();
+    for i in 0..2 {
+        ok(
+            &[
+                "sweep",
+                "run",
+                TINY,
+                "--out",
+                m,
+                "--shard",
+                &format!("{i}/3"),
+            ],
+            &[],
+        );
+    }
+    let said = ok(
+        &["sweep", "run", TINY, "--out", m],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    );
+    assert!(
+        said.contains("(shard 2/3)") && said.contains("1 runs done"),
+        "{said}"
+    );
+    ok(&["sweep", "merge", m], &[]);
+    for f in ["results.csv", "summary.csv"] {
+        assert_eq!(read(&one.join(f)), read(&many.join(f)), "{f}");
+    }
+    // Each case is the base scene with its --set, seed and steps.
+    let results = read(&one.join("results.csv"));
+    let mut rows = results.lines();
+    assert_eq!(
+        rows.next().unwrap(),
+        "point,seed,particles.alpha,hash,flames,vortices_mean,particles_final"
+    );
+    let campfire = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
+    let rows: Vec<Vec<&str>> = rows.map(|r| r.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let set = format!("particles.alpha={}", r[2]);
+        let h = ok(
+            &[
+                "hash", campfire, "--steps", "30", "--seed", r[1], "--set", &set,
+            ],
+            &[],
+        );
+        assert_eq!(h.trim(), r[3], "{r:?}");
+    }
+    // flames: the last row's `flame` column of the case's stats.csv.
+    let stats = read(&one.join("points/p0001-s2/stats.csv"));
+    let last = stats.lines().last().unwrap();
+    assert_eq!(last.split(',').nth(5).unwrap(), rows[3][4]);
+    // The summary: mean over the two seeds.
+    let mean = (rows[0][4].parse::<f64>().unwrap() + rows[1][4].parse::<f64>().unwrap()) / 2.0;
+    let summary = read(&one.join("summary.csv"));
+    let first = summary.lines().nth(1).unwrap();
+    assert!(first.starts_with(&format!("0,0.9,2,{mean},")), "{first}");
+    assert!(one.join("plots/flames_vs_particles_alpha.png").is_file());
+    assert!(one.join("plots/flames_vs_particles_alpha.svg").is_file());
+    // Run again: nothing to do.
+    let said = ok(&["sweep", "run", TINY, "--out", one.to_str().unwrap()], &[]);
+    assert!(said.contains("0 runs done, 4 already complete"), "{said}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn refused(args: &[&str], words: &str) {
+    let o = kaen(args, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains(words), "want `{words}`: {err}");
+}
+
+#[test]
+fn merge_refuses_missing_and_foreign_runs() {
+    let d = tmp("refuse");
+    let dir = d.join("s");
+    let s = dir.to_str().unwrap();
+    ok(&["sweep", "run", TINY, "--out", s, "--shard", "0/2"], &[]);
+    refused(
+        &["sweep", "merge", s],
+        "2 of 4 runs are missing: p0000-s2, p0001-s2",
+    );
+    // Another sweep (other seeds): its folder is refused by run, and its runs by merge.
+    let other = d.join("other.toml");
+    let text = read(Path::new(TINY))
+        .replace("seeds = 2", "seeds = 3")
+        .replace(
+            "../campfire.toml",
+            &format!("{}/experiments/campfire.toml", env!("CARGO_MANIFEST_DIR")),
+        );
+    std::fs::write(&other, text).unwrap();
+    refused(
+        &["sweep", "run", other.to_str().unwrap(), "--out", s],
+        "holds another sweep",
+    );
+    let o = d.join("o");
+    ok(
+        &[
+            "sweep",
+            "run",
+            other.to_str().unwrap(),
+            "--out",
+            o.to_str().unwrap(),
+            "--shard",
+            "1/6",
+        ],
+        &[],
+    );
+    ok(&["sweep", "run", TINY, "--out", s], &[]);
+    let theirs = o.join("points/p0000-s2");
+    let ours = dir.join("points/p0000-s2");
+    std::fs::remove_dir_all(&ours).unwrap();
+    std::fs::rename(&theirs, &ours).unwrap();
+    refused(&["sweep", "merge", s], "is a run of another sweep");
+    refused(&["sweep", "merge", d.to_str().unwrap()], "holds no sweep");
+    refused(
+        &["sweep", "run", TINY, "--out", s, "--shard", "3/3"],
+        "expected I/N with 0 <= I < N",
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_sweep_files_are_one_line() {
+    let d = tmp("bad");
+    for (text, words) in [
+        ("scene = \"nope.toml\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "cannot read the base scene"),
+        ("scene = \"../c.toml\"\n", "key `scene`"),
+        ("scene = \"CAMPFIRE\"\n", "a sweep needs at least one [[stat]]"),
+        ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flames\"\n", "`flames` is not a column of stats.csv"),
+        ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\nmean = [30, 10]\n", "must be two steps [a, b], a <= b"),
+        ("scene = \"CAMPFIRE\"\nseeds = 2\nseed_list = [1]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "give one of"),
+        ("scene = \"CAMPFIRE\"\n[grid]\n\"particles.alpah\" = [0.9]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "--set particles.alpah=0.9: key `particles.alpah`: unknown key"),
+        ("scene = \"CAMPFIRE\"\nbogus = 1\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "key `bogus`: unknown key"),
+    ] {
+        let campfire = format!("{}/experiments/campfire.toml", env!("CARGO_MANIFEST_DIR"));
+        let f = d.join("bad.toml");
+        std::fs::write(&f, text.replace("CAMPFIRE", &campfire)).unwrap();
+        refused(&["sweep", "plan", f.to_str().unwrap()], words);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn slurm_scripts_are_an_array_and_a_merge_after_it() {
+    let d = tmp("slurm");
+    let dir = d.join("s");
+    let out = ok(
+        &[
+            "sweep",
+            "slurm",
+            TINY,
+            "--shards",
+            "3",
+            "--out",
+            dir.to_str().unwrap(),
+            "--partition",
+            "debug",
+            "--time",
+            "00:10:00",
+            "--mem",
+            "1G",
+        ],
+        &[],
+    );
+    assert!(
+        out.contains("submit.sh") && out.contains("--dependency=afterok"),
+        "{out}"
+    );
+    let run = read(&dir.join("slurm/run.sbatch"));
+    for want in [
+        "#SBATCH --array=0-2",
+        "#SBATCH --partition=debug",
+        "#SBATCH --time=00:10:00",
+        "#SBATCH --mem=1G",
+        "#SBATCH --chdir=",
+        "sweep run",
+        "--shard \"$SLURM_ARRAY_TASK_ID/3\"",
+    ] {
+        assert!(run.contains(want), "run.sbatch lacks `{want}`:\n{run}");
+    }
+    let merge = read(&dir.join("slurm/merge.sbatch"));
+    assert!(
+        merge.contains("sweep merge") && !merge.contains("--array"),
+        "{merge}"
+    );
+    let submit = read(&dir.join("slurm/submit.sh"));
+    assert!(
+        submit.contains("--dependency=afterok:\"$array\""),
+        "{submit}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Mean, sample sd and the t interval: for 1, 2, 3 the mean is 2, the sd 1, the half
+/// width t(0.975, 2) / sqrt(3) = 4.303 / sqrt(3).
+#[test]
+fn the_interval_over_seeds_is_students() {
+    let (m, sd, lo, hi) = mean_sd_ci(&[1.0, 2.0, 3.0]);
+    assert_eq!((m, sd), (2.0, 1.0));
+    let half = 4.303 / 3f64.sqrt();
+    assert!((hi - 2.0 - half).abs() < 1e-12 && (2.0 - lo - half).abs() < 1e-12);
+    let (m, sd, lo, _) = mean_sd_ci(&[5.0]);
+    assert_eq!(m, 5.0);
+    assert!(sd.is_nan() && lo.is_nan(), "one seed has no spread");
+}
