@@ -42,7 +42,7 @@ fn run_writes_every_output() {
     let mut lines = stats.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,fuel_unburnt,fuel_burning,fuel_extinguished,fuel_left,fuel_temp_min,fuel_temp_mean,fuel_temp_max,fuel_front,left_top_flame,left_top_smoke,left_edge,died_cold,died_old,trapped,became_smoke,hash,hash_particles,hash_vortices,hash_fuel,hash_rng"
+        "step,time,vortices,vortex_births,vortex_deaths,flame,smoke,particle_births,particle_deaths,temp_min,temp_mean,temp_max,saturations,fuel_unburnt,fuel_burning,fuel_extinguished,fuel_left,fuel_temp_min,fuel_temp_mean,fuel_temp_max,fuel_front,left_top_flame,left_top_smoke,left_edge,died_cold,died_old,trapped,became_smoke,hash,hash_particles,hash_vortices,hash_fuel,hash_rng,flame_x_mean,flame_y_mean"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 30);

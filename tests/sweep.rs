@@ -101,7 +101,7 @@ fn shards_merged_equal_one_machine_and_each_run_is_its_set() {
     let mut rows = results.lines();
     assert_eq!(
         rows.next().unwrap(),
-        "point,seed,particles.alpha,hash,flames,vortices_mean,particles_final"
+        "point,seed,particles.alpha,hash,flames,vortices_mean,particles_final,rise,sway"
     );
     let campfire = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
     let rows: Vec<Vec<&str>> = rows.map(|r| r.split(',').collect()).collect();
@@ -120,6 +120,38 @@ fn shards_merged_equal_one_machine_and_each_run_is_its_set() {
     let stats = read(&one.join("points/p0001-s2/stats.csv"));
     let last = stats.lines().last().unwrap();
     assert_eq!(last.split(',').nth(5).unwrap(), rows[3][4]);
+    // rise and sway from the same stats.csv: the change per second, the sample sd.
+    let col = |name: &str| {
+        stats
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == name)
+            .unwrap()
+    };
+    let (ci, cy, cx) = (col("time"), col("flame_y_mean"), col("flame_x_mean"));
+    let table: Vec<Vec<f64>> = stats
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let at = |step: usize| &table[step - 1];
+    let rise = (at(30)[cy] - at(10)[cy]) / (at(30)[ci] - at(10)[ci]);
+    let xs: Vec<f64> = (10..=30).map(|s| at(s)[cx]).collect();
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    let sway = (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt();
+    let close = |a: f64, b: &str| (a - b.parse::<f64>().unwrap()).abs() <= 1e-12 * a.abs().max(1.0);
+    assert!(close(rise, rows[3][7]), "rise {rise} vs {}", rows[3][7]);
+    assert!(
+        close(sway, rows[3][8]) && sway > 0.0,
+        "sway {sway} vs {}",
+        rows[3][8]
+    );
     // The summary: mean over the two seeds.
     let mean = (rows[0][4].parse::<f64>().unwrap() + rows[1][4].parse::<f64>().unwrap()) / 2.0;
     let summary = read(&one.join("summary.csv"));

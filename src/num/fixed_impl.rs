@@ -316,6 +316,10 @@ macro_rules! impl_fixed {
                 sat_from_wide(acc)
             }
 
+            fn acc_to_f64(acc: $W) -> f64 {
+                acc as f64 / (1u64 << $F) as f64
+            }
+
             const LANES: Option<crate::num::Lanes<Self>> = $lanes;
 
             #[inline]

@@ -133,6 +133,9 @@ impl Real for f64 {
     fn acc_finish(acc: f64) -> Self {
         clamp(acc)
     }
+    fn acc_to_f64(acc: f64) -> f64 {
+        acc
+    }
     fn hash_bytes<S: StateSink>(self, out: &mut S) {
         out.write_bytes(&self.to_bits().to_le_bytes());
     }

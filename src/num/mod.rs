@@ -152,6 +152,9 @@ pub trait Real: Copy + Send + Sync + PartialEq + PartialOrd + Debug + 'static {
     fn acc_merge(a: Self::Acc, b: Self::Acc) -> Self::Acc;
     /// Saturates the accumulated sum once.
     fn acc_finish(acc: Self::Acc) -> Self;
+    /// The accumulated sum as f64, unsaturated: for output only (a mean of more values
+    /// than the format's range holds in sum).
+    fn acc_to_f64(acc: Self::Acc) -> f64;
 
     /// The raw-bit access of the vector kernels: `Some` exactly for the formats stored in
     /// 32 bits, which implement [`Raw32`] (so no other format can be read as lanes).

@@ -8,7 +8,7 @@ use crate::scene::Kind;
 use crate::state::{ComponentHashes, World};
 use crate::step::StepReport;
 
-pub const STATS_HEADER: [&str; 33] = [
+pub const STATS_HEADER: [&str; 35] = [
     "step",
     "time",
     "vortices",
@@ -42,6 +42,8 @@ pub const STATS_HEADER: [&str; 33] = [
     "hash_vortices",
     "hash_fuel",
     "hash_rng",
+    "flame_x_mean",
+    "flame_y_mean",
 ];
 
 pub const FUEL_HEADER: [&str; 7] = ["step", "cell", "x", "y", "state", "fuel", "temp"];
@@ -64,6 +66,9 @@ pub struct StatsRow {
     pub temp_mean: f64,
     pub temp_max: f64,
     pub fuel: FuelStats,
+    /// The mean x and y of the flame particles (0 with none): where the flame stands and
+    /// how high; its sway is how x moves from step to step.
+    pub flame_centre: (f64, f64),
     pub hash: u64,
     /// The same state by component (`kaen diff` says which parted).
     pub parts: ComponentHashes,
@@ -118,7 +123,7 @@ impl FuelStats {
         if n > 0 {
             s.temp_min = lo.to_f64();
             s.temp_max = hi.to_f64();
-            s.temp_mean = N::acc_finish(acc).to_f64() / n as f64;
+            s.temp_mean = N::acc_to_f64(acc) / n as f64;
         }
         s
     }
@@ -137,16 +142,23 @@ impl StatsRow {
             acc = N::acc_add(acc, t);
         }
         let n = ps.len();
-        // The mean is output only: the exact sum is saturated once and divided in f64.
+        // The means are output only: exact sums in the wide accumulator, never saturated
+        // (100k particles sum past I16F16's range), divided in f64.
         let (temp_min, temp_mean, temp_max) = if n == 0 {
             (0.0, 0.0, 0.0)
         } else {
-            (
-                lo.to_f64(),
-                N::acc_finish(acc).to_f64() / n as f64,
-                hi.to_f64(),
-            )
+            (lo.to_f64(), N::acc_to_f64(acc) / n as f64, hi.to_f64())
         };
+        let (mut ax, mut ay) = (N::ACC_ZERO, N::ACC_ZERO);
+        for i in (0..n).filter(|&i| ps.kind[i] == Kind::Flame) {
+            ax = N::acc_add(ax, ps.x[i]);
+            ay = N::acc_add(ay, ps.y[i]);
+        }
+        let mean = |a| match flame {
+            0 => 0.0,
+            f => N::acc_to_f64(a) / f as f64,
+        };
+        let flame_centre = (mean(ax), mean(ay));
         StatsRow {
             step: w.step,
             time: dt.to_f64() * w.step as f64,
@@ -158,6 +170,7 @@ impl StatsRow {
             temp_mean,
             temp_max,
             fuel: FuelStats::of(w, p),
+            flame_centre,
             hash: w.hash(),
             parts: w.component_hashes(),
         }
@@ -199,6 +212,8 @@ impl StatsRow {
             hex(self.parts.vortices),
             hex(self.parts.fuel),
             hex(self.parts.rng),
+            fmt(self.flame_centre.0),
+            fmt(self.flame_centre.1),
         ]
     }
 }

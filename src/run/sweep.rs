@@ -22,9 +22,14 @@ pub enum Measure {
     At(Option<u64>),
     /// The mean of a column over steps [a, b].
     Mean(u64, u64),
-    /// The least-squares slope of a column against `time` over steps [a, b] (per second:
-    /// `fuel_front` gives the front speed).
+    /// The least-squares slope of a column against `time` over steps [a, b] (per second).
     Slope(u64, u64),
+    /// The change of a column from step a to step b, per second of simulated time
+    /// (`fuel_front` gives the front's mean speed).
+    Rate(u64, u64),
+    /// The sample standard deviation of a column over steps [a, b] (`flame_x_mean` gives
+    /// the flame's sway).
+    Sd(u64, u64),
     /// A number of summary.json.
     Summary,
 }
@@ -268,14 +273,24 @@ fn stat(t: &Tab) -> Result<Stat, SceneError> {
         let msg = format!("`{column}` is not a column of stats.csv (docs/outputs.md)");
         return Err(t.doc().err_at(at, &t.key("column"), msg));
     }
-    let measure = match (steps("mean")?, steps("slope")?) {
-        (Some((a, b)), None) => Measure::Mean(a, b),
-        (None, Some((a, b))) => Measure::Slope(a, b),
-        (Some(_), Some(_)) => return Err(t.exclusive("mean", "slope").unwrap_err()),
-        (None, None) => Measure::At(
+    let mut found = Vec::new();
+    for k in ["mean", "slope", "rate", "sd"] {
+        if let Some(r) = steps(k)? {
+            found.push((k, r));
+        }
+    }
+    let measure = match found.as_slice() {
+        [] => Measure::At(
             t.opt_int("at", 0, crate::scene::MAX_STEPS)?
                 .map(|s| s as u64),
         ),
+        [(k, (a, b))] => match *k {
+            "mean" => Measure::Mean(*a, *b),
+            "slope" => Measure::Slope(*a, *b),
+            "rate" => Measure::Rate(*a, *b),
+            _ => Measure::Sd(*a, *b),
+        },
+        [(a, _), (b, _), ..] => return Err(t.exclusive(a, b).unwrap_err()),
     };
     Ok(Stat {
         name,
@@ -479,6 +494,14 @@ fn of_column(cols: &BTreeMap<String, Vec<f64>>, column: &str, m: &Measure) -> f6
             let pts: Vec<(f64, f64)> = within(a, b).map(|i| (time[i], col[i])).collect();
             slope(&pts)
         }
+        Measure::Rate(a, b) => match (within(a, a).next(), within(b, b).next()) {
+            (Some(i), Some(j)) if j > i => (col[j] - col[i]) / (time[j] - time[i]),
+            _ => f64::NAN,
+        },
+        Measure::Sd(a, b) => {
+            let v: Vec<f64> = within(a, b).map(|i| col[i]).collect();
+            mean_sd_ci(&v).1
+        }
         Measure::Summary => f64::NAN,
     }
 }
@@ -633,7 +656,9 @@ fn write_results(sw: &Sweep, dir: &Path, rows: &[Row]) -> Result<(), RunError> {
 pub type Groups = Vec<(Vec<Option<String>>, Vec<(f64, f64, f64, f64)>, usize)>;
 
 fn write_summary(sw: &Sweep, dir: &Path, rows: &[Row]) -> Result<Groups, RunError> {
-    let mut by_point: BTreeMap<usize, (Vec<Option<String>>, Vec<Vec<f64>>)> = BTreeMap::new();
+    // Per point: its values, and per statistic the seeds' values.
+    type PerPoint = (Vec<Option<String>>, Vec<Vec<f64>>);
+    let mut by_point: BTreeMap<usize, PerPoint> = BTreeMap::new();
     for (c, (_, vals)) in rows {
         let e = by_point
             .entry(c.point)
@@ -699,7 +724,7 @@ pub fn slurm(sw: &Sweep, dir: &Path, o: &SlurmOpts) -> Result<PathBuf, RunError>
     let sweep = abs(Path::new(&sw.file));
     let mut head = vec![
         "#!/bin/bash".to_string(),
-        format!("#SBATCH --chdir={}", cwd.display()),
+        format!("#SBATCH --chdir=\"{}\"", cwd.display()),
     ];
     for (flag, v) in [
         ("partition", &o.partition),
@@ -716,7 +741,7 @@ pub fn slurm(sw: &Sweep, dir: &Path, o: &SlurmOpts) -> Result<PathBuf, RunError>
         vec![
             format!("#SBATCH --job-name=kaen-{}", sw.name),
             format!("#SBATCH --array=0-{}", o.shards - 1),
-            format!("#SBATCH --output={}/run-%A_%a.out", sdir.display()),
+            format!("#SBATCH --output=\"{}/run-%A_%a.out\"", sdir.display()),
             "set -euo pipefail".into(),
             format!(
                 "exec {} sweep run {} --out {} --shard \"$SLURM_ARRAY_TASK_ID/{}\"",
@@ -732,7 +757,7 @@ pub fn slurm(sw: &Sweep, dir: &Path, o: &SlurmOpts) -> Result<PathBuf, RunError>
         head,
         vec![
             format!("#SBATCH --job-name=kaen-{}-merge", sw.name),
-            format!("#SBATCH --output={}/merge-%j.out", sdir.display()),
+            format!("#SBATCH --output=\"{}/merge-%j.out\"", sdir.display()),
             "set -euo pipefail".into(),
             format!("exec {} sweep merge {}", q(&kaen), q(&dir)),
         ],
@@ -782,8 +807,9 @@ fn draw(sw: &Sweep, dir: &Path, groups: &Groups) -> Result<(), RunError> {
             continue;
         }
         for (s, stat) in sw.stats.iter().enumerate() {
-            let mut by_rest: BTreeMap<String, (Vec<(f64, f64)>, Vec<(f64, f64, f64)>)> =
-                BTreeMap::new();
+            // In the order the points first give them (the grid's order), not by text.
+            #[allow(clippy::type_complexity)]
+            let mut by_rest: Vec<(String, (Vec<(f64, f64)>, Vec<(f64, f64, f64)>))> = Vec::new();
             for g in groups {
                 let Some(x) = x_of(g) else { continue };
                 let rest: Vec<String> = sw
@@ -794,7 +820,15 @@ fn draw(sw: &Sweep, dir: &Path, groups: &Groups) -> Result<(), RunError> {
                     .filter(|(i, (_, v))| *i != k && v.is_some())
                     .map(|(_, (kk, v))| format!("{kk} = {}", v.clone().unwrap_or_default()))
                     .collect();
-                let e = by_rest.entry(rest.join(", ")).or_default();
+                let label = rest.join(", ");
+                let at = match by_rest.iter().position(|r| r.0 == label) {
+                    Some(at) => at,
+                    None => {
+                        by_rest.push((label, Default::default()));
+                        by_rest.len() - 1
+                    }
+                };
+                let e = &mut by_rest[at].1;
                 let (m, _, lo, hi) = g.1[s];
                 e.0.push((x, m));
                 if lo.is_finite() && hi.is_finite() {
