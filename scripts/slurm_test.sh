@@ -60,6 +60,15 @@ fail() {
     say "FAILED: $*" >&2
     exit 1
 }
+# A cluster that does not come up is this machine's problem, not kaen's: with
+# SLURM_BRINGUP=skip (as .ci/run sets it) it is a skip with its reason, else a failure.
+bringup_fail() {
+    if [ "${SLURM_BRINGUP:-fail}" = skip ]; then
+        say "the cluster did not come up: $*" >&2
+        skip "no working one-node cluster here ($*)"
+    fi
+    fail "$@"
+}
 t_start=$SECONDS
 phase_start=$SECONDS
 phase_done() { # NAME: prints how long the phase since the last call took
@@ -78,8 +87,9 @@ if [ "${#missing[@]}" -gt 0 ]; then
     command -v apt-get >/dev/null 2>&1 || skip "${missing[*]} missing, and no apt-get to install them"
     say "installing slurm-wlm and munge (missing: ${missing[*]})"
     apt_log=$(mktemp)
-    if ! { apt-get update -qq &&
-        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurm-wlm munge; } \
+    # Bounded: a closed network must give a skip, not a hung CI run.
+    if ! { timeout 300 apt-get update -qq &&
+        DEBIAN_FRONTEND=noninteractive timeout 600 apt-get install -y --no-install-recommends slurm-wlm munge; } \
         >"$apt_log" 2>&1; then
         reason=$(grep -E '^(E|W): ' "$apt_log" | head -n 1 || true)
         rm -f "$apt_log"
@@ -203,7 +213,7 @@ if ! munge_ok; then
         sleep 0.5
     done
     munged_pid=$(cat /run/munge/munged.pid 2>/dev/null || true)
-    munge_ok || fail "munged does not answer (see /var/log/munge/munged.log)"
+    munge_ok || bringup_fail "munged does not answer (see /var/log/munge/munged.log)"
 fi
 
 # Two free TCP ports on 127.0.0.1 for slurmctld and slurmd.
@@ -214,7 +224,7 @@ else
     ctld_port=16817
     while port_busy "$ctld_port" || port_busy $((ctld_port + 1)); do
         ctld_port=$((ctld_port + 2))
-        [ "$ctld_port" -lt 17817 ] || fail "no free port pair in 16817-17817"
+        [ "$ctld_port" -lt 17817 ] || bringup_fail "no free port pair in 16817-17817"
     done
 fi
 slurmd_port=$((ctld_port + 1))
@@ -284,11 +294,11 @@ state=""
 for ((i = 0; i < NODE_TIMEOUT * 2; i++)); do
     kill -0 "$ctld_pid" 2>/dev/null || {
         show_logs
-        fail "slurmctld exited during start-up"
+        bringup_fail "slurmctld exited during start-up"
     }
     kill -0 "$slurmd_pid" 2>/dev/null || {
         show_logs
-        fail "slurmd exited during start-up"
+        bringup_fail "slurmd exited during start-up"
     }
     state=$(sinfo -h -N -n "$NODE" -o %T 2>/dev/null | head -n 1 || true)
     [ "$state" = idle ] && break
@@ -296,7 +306,7 @@ for ((i = 0; i < NODE_TIMEOUT * 2; i++)); do
 done
 if [ "$state" != idle ]; then
     show_logs
-    fail "node $NODE not idle after ${NODE_TIMEOUT} s (state: ${state:-none})"
+    bringup_fail "node $NODE not idle after ${NODE_TIMEOUT} s (state: ${state:-none})"
 fi
 say "cluster up: node $NODE idle ($CPUS CPUs, ${REAL_MEM} MB), ports $ctld_port/$slurmd_port, in $T"
 phase_done "cluster bring-up"
@@ -350,14 +360,14 @@ jobs_ok() { # JOBID...: every record COMPLETED with ExitCode 0:0, else prints th
 # The cluster alone: an array of 3 and a job that runs after it.
 smoke_a=$(job_id "$(sbatch --parsable --job-name=smoke --array=0-2 -o "$T/smoke/arr-%A_%a.out" \
     --wrap 'echo "task $SLURM_ARRAY_TASK_ID of $SLURM_ARRAY_TASK_COUNT on $(hostname -s)"')") ||
-    fail "sbatch of the smoke array job failed"
+    bringup_fail "sbatch of the smoke array job failed"
 smoke_d=$(job_id "$(sbatch --parsable --job-name=smoke-after --dependency="afterok:$smoke_a" \
     -o "$T/smoke/after-%j.out" --wrap "cd $(printf %q "$T/smoke") && cat arr-${smoke_a}_*.out | sort >all.txt")") ||
-    fail "sbatch of the smoke dependent job failed"
+    bringup_fail "sbatch of the smoke dependent job failed"
 if ! wait_gone 120 "$smoke_a" "$smoke_d"; then
     squeue >&2
     show_logs
-    fail "smoke jobs $smoke_a and $smoke_d still queued after 120 s"
+    bringup_fail "smoke jobs $smoke_a and $smoke_d still queued after 120 s"
 fi
 expected=$(printf 'task %s of 3 on %s\n' 0 "$NODE" 1 "$NODE" 2 "$NODE")
 if ! jobs_ok "$smoke_a" "$smoke_d" || [ "$(cat "$T/smoke/all.txt" 2>/dev/null)" != "$expected" ]; then
@@ -366,7 +376,7 @@ if ! jobs_ok "$smoke_a" "$smoke_d" || [ "$(cat "$T/smoke/all.txt" 2>/dev/null)" 
         cat "$f" >&2
     done
     show_logs
-    fail "smoke jobs (array $smoke_a, dependent $smoke_d) did not run as expected"
+    bringup_fail "smoke jobs (array $smoke_a, dependent $smoke_d) did not run as expected"
 fi
 say "smoke test passed: array job $smoke_a (3 tasks), then job $smoke_d after it"
 phase_done "smoke test"
