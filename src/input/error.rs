@@ -38,6 +38,20 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+impl SceneError {
+    /// A message about the file as a whole (it cannot be read, an argument about it is
+    /// wrong): no line, no key.
+    pub fn file_level(file: &str, msg: impl Into<String>) -> SceneError {
+        SceneError {
+            file: file.to_string(),
+            line: 0,
+            col: 0,
+            key: String::new(),
+            msg: msg.into(),
+        }
+    }
+}
+
 /// Control characters written as escapes (`\u{1b}`), everything else as it is.
 fn clean(s: &str) -> String {
     s.chars()

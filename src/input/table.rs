@@ -103,7 +103,7 @@ impl<'a> Doc<'a> {
                             Some(DeValue::Table(sub)) => Some(sub),
                             _ => {
                                 let msg = format!("`{walked}` has {n} entries (numbered from 0)");
-                                return Err(doc_err(file, &c.text, at, &path, msg));
+                                return Err(Self::error_at(file, &c.text, at, &path, msg));
                             }
                         }
                     }
@@ -111,7 +111,7 @@ impl<'a> Doc<'a> {
                 };
                 let Some(next) = next else {
                     let msg = format!("`{walked}` is not a table here (or needs an index [N])");
-                    return Err(doc_err(file, &c.text, at, &path, msg));
+                    return Err(Self::error_at(file, &c.text, at, &path, msg));
                 };
                 t = next;
             }
@@ -274,17 +274,6 @@ impl<'a> Doc<'a> {
     /// indices written `[]`: `source[].rate`.
     pub fn keys_read(&self) -> Vec<String> {
         self.paths.borrow().iter().cloned().collect()
-    }
-}
-
-fn doc_err(file: &str, src: &str, at: usize, key: &str, msg: String) -> SceneError {
-    let loc = Loc::of_offset(src, at);
-    SceneError {
-        file: file.to_string(),
-        line: loc.line,
-        col: loc.col,
-        key: key.to_string(),
-        msg,
     }
 }
 

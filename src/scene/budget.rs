@@ -53,6 +53,14 @@ fn ceil(q: &Q) -> u128 {
     q.ceil().to_integer().to_u128().unwrap_or(u128::MAX)
 }
 
+/// A term into its sum, kept as the cause when it is the largest so far.
+fn add(total: &mut u128, largest: &mut Cause, term: Cause) {
+    *total = total.saturating_add(term.count);
+    if term.count > largest.count {
+        *largest = term;
+    }
+}
+
 impl Peak {
     /// The bound of a scene (`rates`: the place of each source's `rate`).
     pub fn of(sc: &Scene, rates: &RateLocs) -> Peak {
@@ -103,27 +111,29 @@ impl Peak {
     }
 
     fn add_particles(&mut self, n: u128, key: String, loc: Loc, what: String) {
-        self.particles = self.particles.saturating_add(n);
-        if n > self.particle_cause.count {
-            self.particle_cause = Cause {
+        add(
+            &mut self.particles,
+            &mut self.particle_cause,
+            Cause {
                 key,
                 loc,
                 what,
                 count: n,
-            };
-        }
+            },
+        );
     }
 
     fn add_vortices(&mut self, n: u128, key: String, loc: Loc, what: String) {
-        self.vortices = self.vortices.saturating_add(n);
-        if n > self.vortex_cause.count {
-            self.vortex_cause = Cause {
+        add(
+            &mut self.vortices,
+            &mut self.vortex_cause,
+            Cause {
                 key,
                 loc,
                 what,
                 count: n,
-            };
-        }
+            },
+        );
     }
 
     /// The bound of a scene as it will run (after any override of its steps), checked

@@ -11,14 +11,7 @@ pub const MAX_STEPS: i64 = 100_000_000;
 pub const MAX_SUBSTEPS: i64 = 64;
 
 pub fn load_file(path: &str) -> Result<Scene, SceneError> {
-    let src = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: path.to_string(),
-        line: 0,
-        col: 0,
-        key: String::new(),
-        msg: format!("cannot read scene file: {e}"),
-    })?;
-    load_str(path, &src)
+    load_file_with(path, &[])
 }
 
 pub fn load_str(file: &str, src: &str) -> Result<Scene, SceneError> {
@@ -28,13 +21,8 @@ pub fn load_str(file: &str, src: &str) -> Result<Scene, SceneError> {
 /// The scene file with `--set KEY=VALUE` overrides (see [`crate::input::set`]), each checked
 /// as the file's keys are; a message about one names it as its place.
 pub fn load_file_with(path: &str, sets: &[String]) -> Result<Scene, SceneError> {
-    let src = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: path.to_string(),
-        line: 0,
-        col: 0,
-        key: String::new(),
-        msg: format!("cannot read scene file: {e}"),
-    })?;
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::file_level(path, format!("cannot read scene file: {e}")))?;
     load_str_with(path, &src, sets)
 }
 
@@ -43,13 +31,7 @@ pub fn load_str_with(file: &str, src: &str, sets: &[String]) -> Result<Scene, Sc
         .iter()
         .map(|a| set::parse(a))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|msg| SceneError {
-            file: file.to_string(),
-            line: 0,
-            col: 0,
-            key: String::new(),
-            msg,
-        })?;
+        .map_err(|msg| SceneError::file_level(file, msg))?;
     let c = set::combine(src, &parsed);
     let place = |e: SceneError| set::locate(e, c.first_line, sets);
     let mut sc = load_doc(file, &c, &parsed).map_err(place)?;
