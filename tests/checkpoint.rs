@@ -433,3 +433,45 @@ fn a_killed_run_resumes_from_its_partial_folder() {
     assert_eq!(csvs(&out), csvs(&straight));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A run stopped by SIGINT is published with `"interrupted": true`; `kaen resume` of that
+/// folder finishes it, to the bytes of a run never stopped.
+#[test]
+fn an_interrupted_run_resumes_in_place() {
+    let d = tmp("sigint");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, fire_and_bodies(2000)).unwrap();
+    let s = scene.to_str().unwrap();
+    let straight = d.join("straight");
+    ok(&["run", s, "--out", straight.to_str().unwrap(), "--quiet"]);
+    let out = d.join("out");
+    let mut child = Command::new(BIN)
+        .args(["run", s, "--quiet", "--checkpoint-every", "5", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = d.join(format!("out.partial-{}", child.id()));
+    let start = std::time::Instant::now();
+    while kaen::run::checkpoint::list(&partial).len() < 2 {
+        assert!(start.elapsed().as_secs() < 120, "no checkpoint written");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_eq!(summary(&out)["interrupted"], true);
+    let o = ok(&["resume", out.to_str().unwrap(), "--quiet"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("finished at step 2000"));
+    assert_eq!(summary(&out)["interrupted"], false);
+    assert_eq!(
+        summary(&out)["final_hash"],
+        summary(&straight)["final_hash"]
+    );
+    assert_eq!(csvs(&out), csvs(&straight));
+    let _ = std::fs::remove_dir_all(&d);
+}
