@@ -189,11 +189,11 @@ pub fn resume(
     let Some((_, path)) = chosen else {
         let have: Vec<String> = all.iter().map(|c| c.0.to_string()).collect();
         let msg = match (from, have.is_empty()) {
-            (_, true) => "has no checkpoints (run it with --checkpoint-every K)".to_string(),
             (Some(s), false) => {
                 format!("has no checkpoint at step {s} (it has {})", have.join(", "))
             }
-            (None, false) => unreachable!("a last checkpoint exists"),
+            // Without --from only an empty list has no last checkpoint.
+            _ => "has no checkpoints (run it with --checkpoint-every K)".to_string(),
         };
         return Err(RunError::Refused(format!("{}: {msg}", dir.display())));
     };
