@@ -372,6 +372,24 @@ fn foreign_and_damaged_checkpoints_are_refused() {
         &["resume", a_s, "--from", "20", "--steps", "15"],
         "before the checkpoint's step 20",
     );
+    // A folder named like a checkpoint is not one; later checkpoints are kept when the
+    // resume is refused.
+    std::fs::create_dir(a.join("checkpoints/step_00000015.ckpt")).unwrap();
+    refused(
+        &["resume", a_s, "--from", "15"],
+        "no checkpoint at step 15 (it has 10, 20)",
+    );
+    // A CSV shorter than at the checkpoint: refused before anything is cut.
+    let stats = a.join("stats.csv");
+    let full = read(&stats);
+    std::fs::write(&stats, &full[..100]).unwrap();
+    refused(&["resume", a_s, "--from", "10"], "is shorter");
+    assert!(a.join("checkpoints/step_00000020.ckpt").is_file());
+    assert!(
+        a.join("summary.json").is_file(),
+        "a refused resume removed the summary"
+    );
+    std::fs::write(&stats, &full).unwrap();
     // The good checkpoint still resumes after all that.
     ok(&["resume", a_s, "--from", "10", "--quiet"]);
     assert_eq!(summary(&a)["final_hash"], summary(&plain)["final_hash"]);
@@ -402,11 +420,30 @@ fn a_killed_run_resumes_from_its_partial_folder() {
         assert!(start.elapsed().as_secs() < 120, "no checkpoint written");
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
+    // While the run goes on, its folder is not resumed.
+    refused(&["resume", partial.to_str().unwrap()], "is still writing it");
     let mut child = child;
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!out.exists(), "the killed run published its folder");
-    // Another run into the same place keeps the resumable folder.
+    // A copy under another name, of a process that has ended: resumed, then moved into
+    // place (its target is free).
+    let (copy, target) = (d.join("out2.partial-999999999"), d.join("out2"));
+    copy_dir(&partial, &copy);
+    let o = ok(&["resume", copy.to_str().unwrap(), "--quiet"]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains(&format!("outputs in {}", target.display())),
+        "{said}"
+    );
+    assert!(!copy.exists(), "the partial folder was moved into place");
+    assert_eq!(
+        summary(&target)["final_hash"],
+        summary(&straight)["final_hash"]
+    );
+    assert_eq!(csvs(&target), csvs(&straight));
+    // Another run into the same place keeps the resumable folder; resumed, it then stays
+    // where it is rather than replace that newer run.
     let o = ok(&[
         "run",
         s,
@@ -419,18 +456,19 @@ fn a_killed_run_resumes_from_its_partial_folder() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("kept") && err.contains("kaen resume"), "{err}");
     assert!(partial.is_dir());
+    let newer = read(&out.join("stats.csv"));
     let o = ok(&["resume", partial.to_str().unwrap(), "--quiet"]);
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(
-        said.contains(&format!("outputs in {}", out.display())),
+        said.contains(&format!("outputs in {}", partial.display())),
         "{said}"
     );
-    assert!(!partial.exists(), "the partial folder was moved into place");
     assert_eq!(
-        summary(&out)["final_hash"],
-        summary(&straight)["final_hash"]
+        read(&out.join("stats.csv")),
+        newer,
+        "the newer run was replaced"
     );
-    assert_eq!(csvs(&out), csvs(&straight));
+    assert_eq!(csvs(&partial), csvs(&straight));
     let _ = std::fs::remove_dir_all(&d);
 }
 

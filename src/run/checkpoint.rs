@@ -272,6 +272,9 @@ pub fn list(dir: &Path) -> Vec<(u64, PathBuf)> {
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
             let step = name.strip_prefix("step_")?.strip_suffix(".ckpt")?;
+            // A folder of that name is not a checkpoint.
+            let file = e.file_type().ok()?.is_file();
+            file.then_some(())?;
             Some((step.parse().ok()?, e.path()))
         })
         .collect();
@@ -338,9 +341,11 @@ impl Checkpoint {
         Ok(eng)
     }
 
-    /// Cuts every CSV of the run back to its length at the checkpoint, and removes what the
-    /// run wrote after it (frames, dumps, later checkpoints, the summary).
-    pub fn rewind(&self, dir: &Path) -> Result<(), RunError> {
+    /// Everything [`Checkpoint::rewind`] and the resumed run need, checked before anything
+    /// is changed: each CSV opens for writing and is at least its length at the checkpoint,
+    /// and each frame the GIF is made again from is there. A resume refused here leaves the
+    /// folder as it was.
+    pub fn check_rewind(&self, dir: &Path) -> Result<(), RunError> {
         for (rel, &len) in &self.header.csv_lengths {
             let p = dir.join(rel);
             let f = std::fs::OpenOptions::new()
@@ -354,14 +359,32 @@ impl Checkpoint {
                     format!("is shorter ({now} bytes) than at the checkpoint ({len} bytes)"),
                 ));
             }
+        }
+        for (step, _) in self.recorded.frames.iter().flat_map(|f| f.frame_steps()) {
+            let p = dir.join("frames").join(format!("{step:05}.png"));
+            if !p.is_file() {
+                return Err(bad(
+                    &p,
+                    "is missing: the GIF cannot be made again without it",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Cuts every CSV of the run back to its length at the checkpoint, and removes what the
+    /// run wrote after it (frames, dumps, the plots and summary, later checkpoints last).
+    /// [`Checkpoint::check_rewind`] first.
+    pub fn rewind(&self, dir: &Path) -> Result<(), RunError> {
+        for (rel, &len) in &self.header.csv_lengths {
+            let p = dir.join(rel);
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&p)
+                .map_err(io(&p))?;
             f.set_len(len).map_err(io(&p))?;
         }
         let step = self.header.step;
-        for (s, p) in list(dir) {
-            if s > step {
-                std::fs::remove_file(&p).map_err(io(&p))?;
-            }
-        }
         for (sub, digits) in [("frames", 5usize), ("dumps", 8)] {
             for e in std::fs::read_dir(dir.join(sub))
                 .into_iter()
@@ -369,20 +392,36 @@ impl Checkpoint {
                 .flatten()
             {
                 let name = e.file_name().to_string_lossy().into_owned();
+                // Steps are written in at least `digits` digits (more past 10^digits).
                 let n: Option<u64> = name
                     .trim_start_matches("state_")
                     .split('.')
                     .next()
-                    .filter(|d| d.len() == digits)
+                    .filter(|d| d.len() >= digits)
                     .and_then(|d| d.parse().ok());
-                if n.is_some_and(|n| n > step) {
+                if n.is_some_and(|n| n > step) && e.path().is_file() {
                     std::fs::remove_file(e.path()).map_err(io(&e.path()))?;
                 }
+            }
+        }
+        // The plots are drawn again at the end; one of a step after the checkpoint would stay.
+        for e in std::fs::read_dir(dir.join("plots"))
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if e.path().is_file() {
+                std::fs::remove_file(e.path()).map_err(io(&e.path()))?;
             }
         }
         let summary = dir.join("summary.json");
         if summary.exists() {
             std::fs::remove_file(&summary).map_err(io(&summary))?;
+        }
+        for (s, p) in list(dir) {
+            if s > step {
+                std::fs::remove_file(&p).map_err(io(&p))?;
+            }
         }
         Ok(())
     }

@@ -98,6 +98,13 @@ pub struct FramesState {
     clamped: u64,
 }
 
+impl FramesState {
+    /// The steps (and hashes) of the frames written before the checkpoint.
+    pub fn frame_steps(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
+        self.hashes.iter().copied()
+    }
+}
+
 pub struct FrameWriter<N: Real> {
     pub exposure: Exposure<N>,
     dir: PathBuf,
@@ -164,7 +171,6 @@ impl<N: Real> FrameWriter<N> {
         Ok(fw)
     }
 
-    /// The state a checkpoint keeps.
     pub fn state(&self) -> FramesState {
         FramesState {
             ring: self.exposure.ring.iter().cloned().collect(),

@@ -181,6 +181,13 @@ pub fn resume(
         let msg = format!("{}: is not a folder kaen wrote", dir.display());
         return Err(RunError::Refused(msg));
     }
+    if let Some(pid) = outdir::live_writer(dir) {
+        let msg = format!(
+            "{}: process {pid} is still writing it; resume it once that run has ended",
+            dir.display()
+        );
+        return Err(RunError::Refused(msg));
+    }
     let all = checkpoint::list(dir);
     let chosen = match from {
         None => all.last(),
@@ -224,6 +231,7 @@ pub fn resume(
         ck.check(&scene, N::NAME)?;
         let params = Params::<N>::from_scene(&scene).map_err(RunError::Scene)?;
         let eng = ck.engine(params)?;
+        ck.check_rewind(dir)?;
         ck.rewind(dir)?;
         write_run::<N>(&scene, Start::Resume(Box::new((eng, ck.recorded))), dir, &opts)
     })?;

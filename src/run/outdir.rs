@@ -137,6 +137,14 @@ impl OutDir {
     }
 }
 
+/// The process writing `dir`, if it is a `<leaf>.partial-<pid>` folder of a live process
+/// other than this one.
+pub fn live_writer(dir: &Path) -> Option<u32> {
+    let name = dir.file_name()?.to_string_lossy().into_owned();
+    let pid: u32 = name.rsplit_once(".partial-")?.1.parse().ok()?;
+    (pid != std::process::id() && !process_is_gone(pid)).then_some(pid)
+}
+
 /// After `kaen resume` of a folder left by a run that was killed (`<leaf>.partial-<pid>`
 /// of a process that has ended): moves it into place as that run would have (the same
 /// rules: see the module). Any other folder was resumed where it is.
@@ -154,6 +162,15 @@ pub fn publish_resumed(dir: &Path, scene_file: &str) -> Result<PathBuf, RunError
         return Ok(dir.to_path_buf());
     }
     let parent = parent_of(dir);
+    // A run that has been written there since is not replaced: the resumed one stays put.
+    if classify(&parent.join(leaf)) != Existing::Absent {
+        eprintln!(
+            "kaen: {} already holds a run; the resumed run stays in {}",
+            parent.join(leaf).display(),
+            dir.display()
+        );
+        return Ok(dir.to_path_buf());
+    }
     let me = std::process::id();
     let out = OutDir {
         target: parent.join(leaf),
