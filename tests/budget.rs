@@ -55,9 +55,10 @@ fn vortex_bound_closed_form() {
            [[vortices.scripted]]\nx = 1.0\ny = 1.0\nradius = 0.2\nv_r = 0.5\n";
     let sc = scene(&src);
     // rate dt = 2 -> at most 3 a step; growth 5 steps; decay (1.0 × 0.2 / 0.5 - 0.1) /
-    // (1.0 × 0.02) = 15 steps, + 1: each lives at most 21 steps; + 1 scripted.
+    // (1.0 × 0.02) = 15 steps, 16 with each constant an ulp the longer way, + 3: each lives
+    // at most 24 steps; + 1 scripted.
     let peak = Peak::of(&sc, &sc.rate_locs);
-    assert_eq!(peak.vortices, 3 * 21 + 1);
+    assert_eq!(peak.vortices, 3 * 24 + 1);
     assert_eq!(peak.vortex_cause.key, "vortices.random.rate");
     let (_, v) = peaks(&src, 50);
     assert!(
@@ -70,6 +71,26 @@ fn vortex_bound_closed_form() {
     assert!(
         4 * v as u128 >= peak.vortices,
         "the bound is far off: {v} alive"
+    );
+}
+
+/// A decay per step of 1.45 ulps in I16F16 rounds to 1: the vortices live half again as
+/// long as the exact constants say, and the bound still holds (it takes each constant an
+/// ulp the longer way).
+#[test]
+fn the_vortex_bound_holds_when_the_decay_rounds_down() {
+    let src = "name = \"vort\"\nseed = 1\nsteps = 300\ndt = 0.01\n[domain]\nwidth = 100.0\nheight = 100.0\n\
+               [vortices.random]\nrate = 500.0\nradius_min = 0.1\nradius_max = 0.1\nv_max_min = 1.0\nv_max_max = 1.0\n\
+               growth_time = 0.01\ndecay_speed = 0.0022125\ndeath_speed = 0.978\n\
+               region = { x_min = 45.0, y_min = 45.0, x_max = 55.0, y_max = 55.0 }\n";
+    let sc = scene(src);
+    let peak = Peak::of(&sc, &sc.rate_locs);
+    let (_, v) = peaks(src, 300);
+    assert!(v > 624, "the case no longer rounds its decay down: {v}");
+    assert!(
+        v as u128 <= peak.vortices,
+        "{v} vortices above the bound {}",
+        peak.vortices
     );
 }
 

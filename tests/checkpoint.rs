@@ -421,7 +421,10 @@ fn a_killed_run_resumes_from_its_partial_folder() {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     // While the run goes on, its folder is not resumed.
-    refused(&["resume", partial.to_str().unwrap()], "is still writing it");
+    refused(
+        &["resume", partial.to_str().unwrap()],
+        "is still writing it",
+    );
     let mut child = child;
     child.kill().unwrap();
     child.wait().unwrap();

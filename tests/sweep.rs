@@ -235,12 +235,30 @@ fn bad_sweep_files_are_one_line() {
         ("scene = \"CAMPFIRE\"\nseeds = 2\nseed_list = [1]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "give one of"),
         ("scene = \"CAMPFIRE\"\n[grid]\n\"particles.alpah\" = [0.9]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "--set particles.alpah=0.9: key `particles.alpah`: unknown key"),
         ("scene = \"CAMPFIRE\"\nbogus = 1\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "key `bogus`: unknown key"),
+        ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"../../x\"\ncolumn = \"flame\"\n", "key `stat[0].name`: must be a word"),
+        ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n[[stat]]\nname = \"f\"\ncolumn = \"smoke\"\n", "two statistics are named `f`"),
+        ("scene = \"CAMPFIRE\"\nseed_list = []\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "seed_list is empty"),
+        ("scene = \"CAMPFIRE\"\nseed_list = [1.5]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "seeds must be distinct whole numbers"),
+        ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\nmean = [1.5, 3]\n", "must be two steps [a, b], a <= b"),
     ] {
         let campfire = format!("{}/experiments/campfire.toml", env!("CARGO_MANIFEST_DIR"));
         let f = d.join("bad.toml");
         std::fs::write(&f, text.replace("CAMPFIRE", &campfire)).unwrap();
         refused(&["sweep", "plan", f.to_str().unwrap()], words);
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A point's value is handed on whole: an array stays an array.
+#[test]
+fn a_point_value_is_passed_whole() {
+    let d = tmp("point");
+    let campfire = format!("{}/experiments/campfire.toml", env!("CARGO_MANIFEST_DIR"));
+    let f = d.join("p.toml");
+    let text = format!("scene = \"{campfire}\"\nsteps = 5\n[[point]]\n\"output.trace_particles\" = [1, 2]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n");
+    std::fs::write(&f, text).unwrap();
+    let out = ok(&["sweep", "plan", f.to_str().unwrap()], &[]);
+    assert!(out.contains("output.trace_particles=[1, 2]"), "{out}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -306,4 +324,36 @@ fn the_interval_over_seeds_is_students() {
     let (m, sd, lo, _) = mean_sd_ci(&[5.0]);
     assert_eq!(m, 5.0);
     assert!(sd.is_nan() && lo.is_nan(), "one seed has no spread");
+}
+
+/// Shards started at the same moment into a new folder take it up together.
+#[test]
+fn shards_started_together_share_a_new_folder() {
+    let d = tmp("race");
+    for round in 0..4 {
+        let dir = d.join(format!("r{round}"));
+        let kids: Vec<std::process::Child> = (0..3)
+            .map(|i| {
+                Command::new(BIN)
+                    .args(["sweep", "run", TINY, "--out", dir.to_str().unwrap()])
+                    .args(["--shard", &format!("{i}/3")])
+                    .env_remove("SLURM_ARRAY_TASK_ID")
+                    .env_remove("SLURM_ARRAY_TASK_COUNT")
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for k in kids {
+            let o = k.wait_with_output().unwrap();
+            assert!(
+                o.status.success(),
+                "round {round}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        ok(&["sweep", "merge", dir.to_str().unwrap()], &[]);
+    }
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -40,6 +40,9 @@ pub fn parse(arg: &str) -> Result<Set, String> {
     let Some((path, value)) = arg.split_once('=') else {
         return Err(bad(arg, "expected KEY=VALUE"));
     };
+    if value.contains(['\n', '\r']) {
+        return Err(bad(arg, "a value is one line"));
+    }
     let mut parts = Vec::new();
     for seg in path.trim().split('.') {
         let (name, index) = match seg.split_once('[') {

@@ -87,6 +87,10 @@ impl<'a> Doc<'a> {
             let mut walked = String::new();
             for (name, index) in parents {
                 walked = join(&walked, name);
+                let entries = walked.clone();
+                if let Some(i) = index {
+                    walked = format!("{walked}[{i}]");
+                }
                 if !t.contains_key(name.as_str()) {
                     let span = k.span();
                     t.insert(
@@ -102,7 +106,7 @@ impl<'a> Doc<'a> {
                         match a.get_mut(*i).map(|e| e.get_mut()) {
                             Some(DeValue::Table(sub)) => Some(sub),
                             _ => {
-                                let msg = format!("`{walked}` has {n} entries (numbered from 0)");
+                                let msg = format!("`{entries}` has {n} entries (numbered from 0)");
                                 return Err(Self::error_at(file, &c.text, at, &path, msg));
                             }
                         }
@@ -413,6 +417,12 @@ impl<'d> Tab<'d> {
             .collect();
         k.sort();
         k.into_iter().map(|k| k.1).collect()
+    }
+
+    /// The source text of `key`'s value, whole.
+    pub fn raw(&self, key: &str) -> Option<String> {
+        let v = self.get(key)?;
+        Some(self.doc.src[v.span()].trim().to_string())
     }
 
     /// The source text of `key`'s value, or of each element when it is an array (a value as

@@ -123,11 +123,16 @@ impl Sweep {
                 });
             }
         }
-        let stats = t
-            .tables("stat")?
-            .iter()
-            .map(stat)
-            .collect::<Result<Vec<_>, _>>()?;
+        let tabs = t.tables("stat")?;
+        let mut stats: Vec<Stat> = Vec::new();
+        for st in &tabs {
+            let s = stat(st)?;
+            if stats.iter().any(|o| o.name == s.name) {
+                let msg = format!("two statistics are named `{}`", s.name);
+                return Err(st.err_here(msg));
+            }
+            stats.push(s);
+        }
         if stats.is_empty() {
             return Err(t.err_here("a sweep needs at least one [[stat]]"));
         }
@@ -176,13 +181,23 @@ impl Sweep {
     }
 }
 
-/// `seeds = N` (1..=N), or `seed_list = [...]`; default the base scene's seed... as 0.
+/// A whole number's value (`None` for a fraction).
+fn whole(v: &crate::input::Val) -> Option<i128> {
+    let n = v.d.div_round(crate::num::Decimal::int(1))?;
+    let back = crate::num::Decimal::int(i64::try_from(n).ok()?);
+    (back.cmp_exact(v.d) == std::cmp::Ordering::Equal).then_some(n)
+}
+
+/// `seeds = N` (1..=N, the default 1), or `seed_list = [...]` (distinct, whole).
 fn seeds(t: &Tab) -> Result<Vec<u64>, SceneError> {
     t.exclusive("seeds", "seed_list")?;
     if let Some(list) = t.nums("seed_list", Check::NonNegative)? {
+        if list.is_empty() {
+            return Err(t.err_here("seed_list is empty: a sweep needs at least one seed"));
+        }
         let mut out = Vec::new();
         for v in list {
-            let s = v.d.div_round(crate::num::Decimal::int(1)).unwrap_or(-1);
+            let s = whole(&v).unwrap_or(-1);
             if !(0..=i64::MAX as i128).contains(&s) || out.contains(&(s as u64)) {
                 let msg = "seeds must be distinct whole numbers in [0, 2^63 - 1]";
                 return Err(t.doc().err_loc(v.loc, &v.key, msg));
@@ -225,8 +240,8 @@ fn points(t: &Tab) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), SceneError
     for p in t.tables("point")? {
         let mut m = BTreeMap::new();
         for k in p.keys() {
-            let v = p.raw_list(&k).unwrap_or_default();
-            m.insert(k.clone(), v.join(", "));
+            let v = p.raw(&k).unwrap_or_default();
+            m.insert(k.clone(), v);
             if !keys.contains(&k) {
                 keys.push(k);
             }
@@ -245,15 +260,18 @@ fn points(t: &Tab) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), SceneError
 
 /// A `[[stat]]`: `name`, and `column` with one of `at`, `mean`, `slope`, or `summary`.
 fn stat(t: &Tab) -> Result<Stat, SceneError> {
-    let (name, _) = t.str("name")?;
+    let (name, at) = t.str("name")?;
+    // It names columns and plot files: a word, so it cannot lead out of the folder.
+    let word = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    if name.is_empty() || !name.chars().all(word) {
+        let msg = "must be a word of letters, digits, '-' and '_' (it names columns and plots)";
+        return Err(t.doc().err_at(at, &t.key("name"), msg));
+    }
     let steps = |k: &str| -> Result<Option<(u64, u64)>, SceneError> {
         let Some(v) = t.nums(k, Check::NonNegative)? else {
             return Ok(None);
         };
-        let whole = |i: usize| {
-            v.get(i)
-                .and_then(|x| x.d.div_round(crate::num::Decimal::int(1)))
-        };
+        let whole = |i: usize| v.get(i).and_then(whole);
         match (v.len(), whole(0), whole(1)) {
             (2, Some(a), Some(b)) if a <= b => Ok(Some((a as u64, b as u64))),
             _ => Err(t

@@ -13,7 +13,8 @@
 //! - random vortices are born at most floor(rate dt) + 1 a step, and each lives at most its
 //!   growth (Tc / dt steps) plus its decay: R grows by v_s dt a step from at least R_min, and
 //!   the vortex dies once v_max R_0 / R < the death speed, so within
-//!   (v_max_max R_max / death_speed - R_min) / (v_s dt) + 1 steps;
+//!   (v_max_max R_max / death_speed - R_min) / (v_s dt) + 1 steps, with each constant moved
+//!   by an ulp of the run's format the way that lengthens the life, and two steps more;
 //! - a scripted vortex is one vortex.
 //!
 //! Computed in exact rationals from the scene's decimals (no float), rounded up.
@@ -93,12 +94,18 @@ impl Peak {
         }
         if let Some(r) = &sc.vortices.random {
             let per_step = ceil(&(r.rate.0.exact() * sc.dt.exact())) + 1;
-            let decay = r.decay_speed.0.exact() * sc.dt.exact();
-            let reach = r.v_max_max.exact() * r.radius_max.exact() / r.death_speed.exact()
-                - r.radius_min.exact();
-            let decay_steps = match decay.is_zero() {
-                true => s,
-                false => ceil(&(reach / decay)).saturating_add(1),
+            // The run's constants are these rounded to its format, each by at most an ulp:
+            // the bound takes the slowest decay and the farthest reach they allow.
+            let bits = crate::with_numeric!(sc.numeric, N => <N as crate::num::Real>::FRAC_BITS);
+            let ulp = Q::new(1.into(), num_bigint::BigInt::from(1) << bits);
+            let decay = r.decay_speed.0.exact() * sc.dt.exact() - &ulp;
+            let death = r.death_speed.exact() - &ulp;
+            let reach = (r.v_max_max.exact() + &ulp) * (r.radius_max.exact() + &ulp) / &death
+                - (r.radius_min.exact() - &ulp);
+            let decay_steps = match decay > Q::zero() && death > Q::zero() {
+                false => s,
+                // Two steps more for the rounding of v_R = gamma / R against the death speed.
+                true => ceil(&(reach / decay)).saturating_add(3),
             };
             let life = s.min((r.growth_steps as u128).saturating_add(decay_steps));
             let n = per_step.saturating_mul(life);
