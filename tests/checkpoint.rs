@@ -396,21 +396,30 @@ fn foreign_and_damaged_checkpoints_are_refused() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// A run killed by SIGKILL leaves its partial folder with checkpoints: the next run into
-/// the same place keeps it (and says so), and `kaen resume` of it finishes the run and
-/// moves it into place, with the bytes of a run never stopped.
-#[test]
-fn a_killed_run_resumes_from_its_partial_folder() {
-    let d = tmp("killed");
+/// A long run of fire_and_bodies with checkpoints every 5 steps, started into `out` and
+/// waited for until its partial folder holds two checkpoints; and the same scene run
+/// straight through. (folder, scene path, straight, out, the running child, its partial)
+fn checkpointing_run(
+    tag: &str,
+) -> (
+    PathBuf,
+    String,
+    PathBuf,
+    PathBuf,
+    std::process::Child,
+    PathBuf,
+) {
+    let d = tmp(tag);
     let scene = d.join("scene.toml");
     std::fs::write(&scene, fire_and_bodies(2000)).unwrap();
-    let s = scene.to_str().unwrap();
+    let s = scene.to_string_lossy().into_owned();
     let straight = d.join("straight");
-    ok(&["run", s, "--out", straight.to_str().unwrap(), "--quiet"]);
+    ok(&["run", &s, "--out", straight.to_str().unwrap(), "--quiet"]);
     let out = d.join("out");
     let child = Command::new(BIN)
-        .args(["run", s, "--quiet", "--checkpoint-every", "5", "--out"])
+        .args(["run", &s, "--quiet", "--checkpoint-every", "5", "--out"])
         .arg(&out)
+        .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -420,6 +429,16 @@ fn a_killed_run_resumes_from_its_partial_folder() {
         assert!(start.elapsed().as_secs() < 120, "no checkpoint written");
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
+    (d, s, straight, out, child, partial)
+}
+
+/// A run killed by SIGKILL leaves its partial folder with checkpoints: the next run into
+/// the same place keeps it (and says so), and `kaen resume` of it finishes the run and
+/// moves it into place, with the bytes of a run never stopped.
+#[test]
+fn a_killed_run_resumes_from_its_partial_folder() {
+    let (d, s, straight, out, child, partial) = checkpointing_run("killed");
+    let s = s.as_str();
     // While the run goes on, its folder is not resumed.
     refused(
         &["resume", partial.to_str().unwrap()],
@@ -479,26 +498,7 @@ fn a_killed_run_resumes_from_its_partial_folder() {
 /// folder finishes it, to the bytes of a run never stopped.
 #[test]
 fn an_interrupted_run_resumes_in_place() {
-    let d = tmp("sigint");
-    let scene = d.join("scene.toml");
-    std::fs::write(&scene, fire_and_bodies(2000)).unwrap();
-    let s = scene.to_str().unwrap();
-    let straight = d.join("straight");
-    ok(&["run", s, "--out", straight.to_str().unwrap(), "--quiet"]);
-    let out = d.join("out");
-    let mut child = Command::new(BIN)
-        .args(["run", s, "--quiet", "--checkpoint-every", "5", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let partial = d.join(format!("out.partial-{}", child.id()));
-    let start = std::time::Instant::now();
-    while kaen::run::checkpoint::list(&partial).len() < 2 {
-        assert!(start.elapsed().as_secs() < 120, "no checkpoint written");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    let (d, _, straight, out, mut child, _) = checkpointing_run("sigint");
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
