@@ -19,11 +19,18 @@ const SEEDS: [i64; 32] = {
     t
 };
 
-/// `num::recip::tail_quotient` per lane (g <= 2^31, d >= 2^(F-1) outside a core), and the
-/// lanes whose k reaches 2^31. Lanes with d = 0 give garbage, which callers mask out.
+/// `num::recip::tail_quotient` per lane (g <= 2^31, d in [2^(F-1), 2^(2F+13)) outside a
+/// core), and the lanes whose k reaches 2^31. Lanes outside [2^`lz_low`, 2^(`lz_low` + 32))
+/// (some in a core) give garbage, which callers mask out.
 #[inline(always)]
-pub(crate) fn tail_quotient<S: L8>(s: S, g: S::V, sh_base: S::V, d: S::V) -> (S::V, S::M) {
-    let lz = s.lzcnt(d);
+pub(crate) fn tail_quotient<S: L8>(
+    s: S,
+    g: S::V,
+    sh_base: S::V,
+    lz_low: u32,
+    d: S::V,
+) -> (S::V, S::M) {
+    let lz = s.lzcnt_in(d, lz_low);
     let dn = s.srli::<33>(s.sll(d, lz));
     // Both seed entries in one lookup: the chord's start below, its drop above.
     let seed = s.lookup64(&SEEDS, s.srli::<25>(dn));
@@ -47,6 +54,9 @@ pub(crate) fn tail_quotient<S: L8>(s: S, g: S::V, sh_base: S::V, d: S::V) -> (S:
 struct Frame<S: L8, const F: i32> {
     /// 93 - 2F, for the tail quotient's shift.
     sh_base: S::V,
+    /// A 32-bit window of n2 that holds every pair outside a core: [2^(F-1), 2^(2F+13)) by
+    /// the bounds on the points (`rankine_avx512::bound`), within [2^low, 2^(low + 32)).
+    lz_low: u32,
     half: S::V,
     /// `half` + [`BIAS`].
     half_biased: S::V,
@@ -68,6 +78,7 @@ impl<S: L8, const F: i32> Frame<S, F> {
     fn new(s: S) -> Self {
         Frame {
             sh_base: s.splat(93 - 2 * F as i64),
+            lz_low: (2 * F as u32 + 13).saturating_sub(32).min(F as u32 - 1),
             half: s.splat(1 << (F - 1)),
             half_biased: s.splat((1 << (F - 1)) + BIAS),
             max: s.splat(i32::MAX as i64),
@@ -122,7 +133,7 @@ fn sum_f<S: L8, const F: i32>(s: S, w: &Wide, px: i32, py: i32, skip: usize) -> 
     let mut k = 0;
     while k < n {
         let mut bits = if n - k >= S::N {
-            (1u32 << S::N) as u8 - 1
+            ((1u32 << S::N) - 1) as u8
         } else {
             ((1u32 << (n - k)) - 1) as u8
         };
@@ -142,7 +153,7 @@ fn sum_f<S: L8, const F: i32>(s: S, w: &Wide, px: i32, py: i32, skip: usize) -> 
         let (dx2, dy2) = (s.mul_i32(dx, dx), s.mul_i32(dy, dy));
         let inside = s.le(fr.rounded_r2(s, dx2, dy2), ld!(&w.r2));
         // The tail: k = round(|Γ| 2^2F / n2), signed by Γ.
-        let (q, big) = tail_quotient(s, ld!(&w.gabs), fr.sh_base, s.add(dx2, dy2));
+        let (q, big) = tail_quotient(s, ld!(&w.gabs), fr.sh_base, fr.lz_low, s.add(dx2, dy2));
         let gneg = s.lt(ld!(&w.gamma), fr.zero);
         let kt = s.select(gneg, s.sub(fr.zero, q), q);
         let c = s.select(inside, ld!(&w.omega), kt);
@@ -221,7 +232,7 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
             // bounds costs a branch whose mask LLVM packs and unpacks on AVX2 (r2 <= R2 as
             // r2 < R2 + 1: one compare).
             let inside = s.gt(s.splat(v.r2[k] + 1), fr.rounded_r2(s, dx2, dy2));
-            let (q, big) = tail_quotient(s, s.splat(v.gabs[k]), fr.sh_base, n2);
+            let (q, big) = tail_quotient(s, s.splat(v.gabs[k]), fr.sh_base, fr.lz_low, n2);
             let c = s.select(inside, s.splat(v.omega[k]), q);
             let rx = fr.round_lifted(s, s.mul_i32(c, dy), dy);
             let ry = fr.round_lifted(s, s.mul_i32(c, dx), dx);
@@ -253,7 +264,7 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
     use super::Wide;
-    use crate::num::simd::Avx2;
+    use crate::num::simd::{Avx2, Twice};
 
     #[target_feature(enable = "avx2")]
     pub(crate) fn sum(s: Avx2, w: &Wide, px: i32, py: i32, skip: usize) -> Option<(i64, i64)> {
@@ -267,7 +278,7 @@ pub(crate) mod avx2 {
         px: &[i32; 8],
         py: &[i32; 8],
     ) -> Option<([i64; 8], [i64; 8])> {
-        super::sum_block::<Avx2, CHECK>(s, w, px, py)
+        super::sum_block::<Twice<Avx2>, CHECK>(Twice(s), w, px, py)
     }
 }
 
@@ -289,5 +300,91 @@ pub(crate) mod neon {
         py: &[i32; 8],
     ) -> Option<([i64; 8], [i64; 8])> {
         super::sum_block::<Neon, CHECK>(s, w, px, py)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{tail_quotient, Frame};
+    use crate::num::simd::{to_array, Portable, Twice, L8};
+
+    /// Pairs (g, n2) as the kernels give them outside a core: g up to 2^31, n2 from
+    /// 2^(F-1) (the least r2 of 1 raw unit) to 2^(2F+13) (the coordinate bound), the ends
+    /// included.
+    fn inputs(frac: u32) -> Vec<(u64, u64)> {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let (lo, hi) = (1u64 << (frac - 1), (1u64 << (2 * frac + 13)) - 1);
+        let edges = [0u64, 1, (1 << 31) - 1, 1 << 31]
+            .into_iter()
+            .flat_map(|g| [lo, lo + 1, 1 << (2 * frac), hi].map(|d| (g, d)));
+        let random = (0..100_000).map(|_| {
+            let g = (next() >> (32 + next() % 32)).min(1 << 31);
+            let span = 1 + (next() % (frac as u64 + 14)) as u32;
+            (g, (lo + (next() >> (64 - span))).min(hi))
+        });
+        edges.chain(random).collect()
+    }
+
+    /// `tail_quotient` on `s` against `num::recip` (the scalar rule), every lane a
+    /// different pair, with the flag exactly where k reaches 2^31.
+    fn check<S: L8, const F: i32>(s: S, name: &str) {
+        let fr = Frame::<S, F>::new(s);
+        let pairs = inputs(F as u32);
+        for chunk in pairs.chunks_exact(S::N) {
+            let g: Vec<i64> = chunk.iter().map(|p| p.0 as i64).collect();
+            let d: Vec<i64> = chunk.iter().map(|p| p.1 as i64).collect();
+            let (q, big) = tail_quotient(s, s.load(&g), fr.sh_base, fr.lz_low, s.load(&d));
+            let (q, big) = (
+                to_array(s, q),
+                to_array(s, s.select(big, s.splat(1), s.splat(0))),
+            );
+            for (k, &(g, d)) in chunk.iter().enumerate() {
+                let want = crate::num::recip::tail_quotient(g, F as u32, d);
+                let what = format!("{name}: g={g} d={d} F={F}");
+                assert_eq!(big[k] == 1, want > i32::MAX as u64, "{what}: flag");
+                if want <= i32::MAX as u64 {
+                    assert_eq!(q[k] as u64, want, "{what}");
+                }
+            }
+        }
+    }
+
+    fn check_both<S: L8>(s: S, name: &str) {
+        check::<S, 16>(s, name);
+        check::<S, 8>(s, name);
+    }
+
+    #[test]
+    fn tail_quotient_is_the_scalar_rule_on_every_path() {
+        check_both(Portable::<4>, "portable");
+        check_both(Twice(Portable::<4>), "twice portable");
+        #[cfg(target_arch = "x86_64")]
+        {
+            use crate::num::simd::Avx2;
+            #[target_feature(enable = "avx2")]
+            fn run(s: Avx2) {
+                check_both(s, "avx2");
+                check_both(Twice(s), "twice avx2");
+            }
+            match Avx2::new() {
+                // SAFETY: the token says the CPU has AVX2.
+                Some(s) => unsafe { run(s) },
+                None => println!("skipped: AVX2 (this CPU has none)"),
+            }
+        }
+        #[cfg(target_arch = "aarch64")]
+        match crate::num::simd::Neon::new() {
+            Some(s) => {
+                check_both(s, "neon");
+                check_both(Twice(s), "twice neon");
+            }
+            None => println!("skipped: NEON (this CPU has none)"),
+        }
     }
 }

@@ -65,6 +65,47 @@ unsafe fn lzcnt(a: R) -> R {
     _mm256_sub_epi64(_mm256_set1_epi64x(64), _mm256_add_epi64(n, x))
 }
 
+/// The bit length of each 32-bit lane (0 for 0), by the same binary search.
+#[inline(always)]
+unsafe fn bit_length32(x: R) -> R {
+    let top = _mm256_cmpeq_epi32(_mm256_srli_epi32::<16>(x), _mm256_setzero_si256());
+    let mut n = _mm256_andnot_si256(top, _mm256_set1_epi32(16));
+    let mut x = _mm256_srlv_epi32(x, n);
+    // x < 2^16 from here: the signed compares are exact.
+    macro_rules! step {
+        ($s:literal) => {
+            let k = _mm256_and_si256(
+                _mm256_cmpgt_epi32(x, _mm256_set1_epi32((1 << $s) - 1)),
+                _mm256_set1_epi32($s),
+            );
+            x = _mm256_srlv_epi32(x, k);
+            n = _mm256_add_epi32(n, k);
+        };
+    }
+    step!(8);
+    step!(4);
+    step!(2);
+    step!(1);
+    _mm256_add_epi32(n, x)
+}
+
+/// `lzcnt_in` of two registers by one search over eight 32-bit lanes: a lane in
+/// [2^low, 2^(low + 32)) shifted down by `low` fits 32 bits and is not 0, and its leading
+/// zeros are 64 - low less that lane's bit length.
+#[inline(always)]
+unsafe fn lzcnt_in2(a: R, b: R, low: u32) -> (R, R) {
+    let c = _mm_cvtsi32_si128(low as i32);
+    let (a, b) = (_mm256_srl_epi64(a, c), _mm256_srl_epi64(b, c));
+    // a's lanes in the even dwords, b's in the odd ones.
+    let n = bit_length32(_mm256_blend_epi32::<0xaa>(a, _mm256_slli_epi64::<32>(b)));
+    let top = _mm256_set1_epi64x(64 - low as i64);
+    let low_dwords = _mm256_set1_epi64x(u32::MAX as i64);
+    (
+        _mm256_sub_epi64(top, _mm256_and_si256(n, low_dwords)),
+        _mm256_sub_epi64(top, _mm256_srli_epi64::<32>(n)),
+    )
+}
+
 // The two 32x32 products as one instruction each, by inline assembly, which LLVM cannot
 // rewrite. Through the intrinsics it turns a product of a gathered or masked-loaded operand
 // into the full 64x64 product: three multiplies and four shifts and adds (seen in the
@@ -176,6 +217,10 @@ unsafe impl L8 for Avx2 {
     #[inline(always)]
     fn lzcnt(self, a: R) -> R {
         avx2!(lzcnt(a))
+    }
+    #[inline(always)]
+    fn lzcnt_in2(self, a: R, b: R, low: u32) -> (R, R) {
+        avx2!(lzcnt_in2(a, b, low))
     }
     #[inline(always)]
     fn lookup64(self, t: &[i64; 32], i: R) -> R {

@@ -22,6 +22,9 @@
 mod portable;
 pub use portable::Portable;
 
+mod twice;
+pub use twice::Twice;
+
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 #[cfg(target_arch = "x86_64")]
@@ -73,6 +76,18 @@ pub unsafe trait L8: Copy {
     fn abs(self, a: Self::V) -> Self::V;
     /// Leading zeros (64 for 0).
     fn lzcnt(self, a: Self::V) -> Self::V;
+    /// Leading zeros of the lanes in [2^low, 2^(low + 32)) (low < 32); other lanes get
+    /// any value. For counts a 32-bit search can give (`Avx2`, two registers at once).
+    #[inline(always)]
+    fn lzcnt_in(self, a: Self::V, low: u32) -> Self::V {
+        let _ = low;
+        self.lzcnt(a)
+    }
+    /// `lzcnt_in` of two values (which `Twice` asks for, so that AVX2 packs them).
+    #[inline(always)]
+    fn lzcnt_in2(self, a: Self::V, b: Self::V, low: u32) -> (Self::V, Self::V) {
+        (self.lzcnt_in(a, low), self.lzcnt_in(b, low))
+    }
     /// `t[i & 31]` per lane.
     fn lookup64(self, t: &[i64; 32], i: Self::V) -> Self::V;
     /// `v[j + k]` sign-extended in each lane k whose bit is set in `bits`, else 0.

@@ -1,20 +1,17 @@
 //! Every lane operation of each implementation this CPU runs against [`Portable`], the
 //! definition, on edge values and random ones (shift counts past 63 and negative, the
-//! extremes of i32 and i64, zero for the leading-zero count).
+//! extremes of i32 and i64, zero for the leading-zero count), at four lanes and, for
+//! [`super::Twice`], at eight against `Portable<8>`.
 
-use super::{to_array, Portable, L8};
+use super::{to_array, Portable, Twice, L8};
 
 /// Every operation of `s` on lanes a, b and counts c, masks as lanes of -1 and 0.
 #[inline(always)]
 fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[i64; 8]> {
     let (va, vb, vc) = (s.load(a), s.load(b), s.load(c));
-    assert_eq!(
-        S::N,
-        Portable::N,
-        "the implementations are compared lane by lane"
-    );
+    assert!(S::N <= 8, "the lanes of the cases");
     let m = |m: S::M| to_array(s, s.select(m, s.splat(-1), s.splat(0)));
-    let small: [i32; 8] = std::array::from_fn(|k| a[k] as i32);
+    let small: [i32; 16] = std::array::from_fn(|k| (a[k % 8] as i32).wrapping_add(k as i32));
     let idx = s.and(va, s.splat(31));
     let table: [i32; 32] = std::array::from_fn(|k| (k as i32 - 16) * 0x0123_4567);
     let (ma, mb) = (s.gt(va, vb), s.mask(bits));
@@ -36,12 +33,20 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
         to_array(s, s.max(va, vb)),
         to_array(s, s.abs(va)),
         to_array(s, s.lzcnt(va)),
+        to_array(s, s.lzcnt_in(s.load(&window(a, 0)), 0)),
+        to_array(s, s.lzcnt_in(s.load(&window(a, 13)), 13)),
+        to_array(s, s.lzcnt_in(s.load(&window(b, 31)), 31)),
+        to_array(
+            s,
+            s.lzcnt_in2(s.load(&window(a, 13)), s.load(&window(b, 13)), 13)
+                .1,
+        ),
         to_array(
             s,
             s.lookup64(&table.map(|t| (t as i64) << 20 ^ t as i64), va),
         ),
-        // SAFETY: lanes of an eight-entry array, then of a three-entry one with the fourth
-        // lane masked out (not read).
+        // SAFETY: lanes of a 16-entry array from 4, then of a three-entry one with the
+        // lanes from the fourth masked out (not read).
         to_array(s, unsafe { s.load_i32_masked(&small, 4, bits) }),
         to_array(s, unsafe { s.load_i32_masked(&small[..3], 0, bits & 0x7) }),
         // SAFETY: indices below 32, inside the table.
@@ -70,6 +75,17 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
             0,
         ],
     ]
+}
+
+/// The lanes moved into [2^low, 2^(low + 32)), `lzcnt_in`'s domain, both ends included
+/// where a lane is an edge value.
+fn window(a: &[i64; 8], low: u32) -> [i64; 8] {
+    let width = (1u64 << (low + 32)) - (1 << low);
+    a.map(|x| match x {
+        0 => 1 << low,
+        -1 => (1 << (low + 32)) - 1,
+        x => ((1u64 << low) + x as u64 % width) as i64,
+    })
 }
 
 /// Two operands, shift counts and a mask's bits.
@@ -118,9 +134,13 @@ fn cases() -> Vec<Case> {
         .collect()
 }
 
-fn compare(name: &str, run: impl Fn(&[i64; 8], &[i64; 8], &[i64; 8], u8) -> Vec<[i64; 8]>) {
+/// `run` (an implementation of W lanes) against `Portable<W>`.
+fn compare<const W: usize>(
+    name: &str,
+    run: impl Fn(&[i64; 8], &[i64; 8], &[i64; 8], u8) -> Vec<[i64; 8]>,
+) {
     for (a, b, c, bits) in cases() {
-        let want = ops(Portable, &a, &b, &c, bits);
+        let want = ops(Portable::<W>, &a, &b, &c, bits);
         let got = run(&a, &b, &c, bits);
         for (op, (g, w)) in got.iter().zip(&want).enumerate() {
             assert_eq!(
@@ -144,7 +164,13 @@ fn avx2_lanes_are_the_portable_ones() {
         return;
     };
     // SAFETY: the token says the CPU has AVX2.
-    compare("avx2", |a, b, c, m| unsafe { run(s, a, b, c, m) });
+    compare::<4>("avx2", |a, b, c, m| unsafe { run(s, a, b, c, m) });
+    #[target_feature(enable = "avx2")]
+    fn run2(s: Avx2, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[i64; 8]> {
+        ops(Twice(s), a, b, c, bits)
+    }
+    // SAFETY: as above.
+    compare::<8>("twice avx2", |a, b, c, m| unsafe { run2(s, a, b, c, m) });
 }
 
 #[cfg(target_arch = "aarch64")]
@@ -155,13 +181,26 @@ fn neon_lanes_are_the_portable_ones() {
         println!("skipped: this CPU has no NEON");
         return;
     };
-    compare("neon", |a, b, c, m| ops(s, a, b, c, m));
+    compare::<4>("neon", |a, b, c, m| ops(s, a, b, c, m));
+    compare::<8>("twice neon", |a, b, c, m| ops(Twice(s), a, b, c, m));
+}
+
+/// `Twice` on the definition: splitting lanes, masks, masked loads and the reductions
+/// between two halves, against eight lanes defined directly.
+#[test]
+fn twice_is_eight_lanes() {
+    compare::<8>("twice portable", |a, b, c, m| {
+        ops(Twice(Portable::<4>), a, b, c, m)
+    });
+    compare::<4>("twice portable<2>", |a, b, c, m| {
+        ops(Twice(Portable::<2>), a, b, c, m)
+    });
 }
 
 /// The definition itself on a few hand-worked lanes.
 #[test]
 fn portable_definitions() {
-    let s = Portable;
+    let s = Portable::<4>;
     let v = |x: i64| s.splat(x);
     assert_eq!(s.lzcnt(v(0))[0], 64);
     assert_eq!(s.lzcnt(v(1))[0], 63);
