@@ -162,6 +162,18 @@ impl<N: Real> Grid<N> {
         self.cell_of[self.order[p] as usize] as usize
     }
 
+    /// The cell of cell-order position `p`, walking on from `c`, a cell at or before it:
+    /// positions in cell order go through the cells in order, so a pass over consecutive
+    /// positions reads `start` in sequence rather than each point's cell by its index
+    /// (a cache miss per point, at 10^5 points).
+    #[inline]
+    pub fn cell_from(&self, mut c: usize, p: usize) -> usize {
+        while self.start[c + 1] as usize <= p {
+            c += 1;
+        }
+        c
+    }
+
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.start.len().saturating_sub(1)

@@ -362,11 +362,16 @@ impl<N: Real> PairPass<'_, N> {
         let hi = grid.half_reach(grid.cell_at(b - 1)).max(b);
         w.reset(a, hi - a, b - a);
         let mut cuts = Cuts::new();
+        let mut cell = grid.cell_at(a);
+        let (mut own_end, mut above) = grid.half_block(cell);
         for i in a..b {
             let pi = (self.xs[i], self.ys[i], self.ts[i]);
             let mut me = PairSums::<N>::new();
-            let cell = grid.cell_at(i);
-            let (own_end, above) = grid.half_block(cell);
+            let next = grid.cell_from(cell, i);
+            if next != cell {
+                cell = next;
+                (own_end, above) = grid.half_block(cell);
+            }
             let runs = match self.trim {
                 None => [(i + 1, own_end), above],
                 Some(wd) => cuts.runs(self.xs, pi.0, wd, cell, (i + 1, own_end), above),
