@@ -415,13 +415,27 @@ impl<N: Real> PairPass<'_, N> {
                 }
                 None => hi,
             };
-            for j in j..end {
-                let mut o = PairSums::new();
-                let pj = (self.xs[j], self.ys[j], self.ts[j]);
-                both_ways(self.k, self.want, pi, pj, me, &mut o);
-                w.add(j - w.from, &o);
-            }
+            self.scalar_run(w, pi, (j, end), me);
             j = end;
+        }
+    }
+
+    /// Particle i against the candidates lo..hi by the scalar rules. Not inlined: the pair
+    /// loop is the scalar path's bulk, and inlined into `chunk` its code moved with every
+    /// change around it (2.9% more instructions from a change to the vector dispatch).
+    #[inline(never)]
+    fn scalar_run(
+        &self,
+        w: &mut Window<N>,
+        pi: (N, N, N),
+        (lo, hi): (usize, usize),
+        me: &mut PairSums<N>,
+    ) {
+        for j in lo..hi {
+            let mut o = PairSums::new();
+            let pj = (self.xs[j], self.ys[j], self.ts[j]);
+            both_ways(self.k, self.want, pi, pj, me, &mut o);
+            w.add(j - w.from, &o);
         }
     }
 }
