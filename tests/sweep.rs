@@ -233,7 +233,10 @@ fn bad_sweep_files_are_one_line() {
         ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flames\"\n", "`flames` is not a column of stats.csv"),
         ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\nmean = [30, 10]\n", "must be two steps [a, b], a <= b"),
         ("scene = \"CAMPFIRE\"\nseeds = 2\nseed_list = [1]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "give one of"),
-        ("scene = \"CAMPFIRE\"\n[grid]\n\"particles.alpah\" = [0.9]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "--set particles.alpah=0.9: key `particles.alpah`: unknown key"),
+        // The base scene's errors under a swept value, at that value in the sweep file.
+        ("scene = \"CAMPFIRE\"\n[grid]\n\"particles.alpah\" = [0.9]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "bad.toml:3:22: key `particles.alpah`: in the base scene"),
+        ("scene = \"CAMPFIRE\"\n[grid]\n\"particles.alpha\" = [0.9, -3]\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "bad.toml:3:27: key `particles.alpha`: in the base scene"),
+        ("scene = \"CAMPFIRE\"\n[[point]]\n\"domain.width\" = -2\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "bad.toml:3:18: key `domain.width`: in the base scene"),
         ("scene = \"CAMPFIRE\"\nbogus = 1\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n", "key `bogus`: unknown key"),
         ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"../../x\"\ncolumn = \"flame\"\n", "key `stat[0].name`: must be a word"),
         ("scene = \"CAMPFIRE\"\n[[stat]]\nname = \"f\"\ncolumn = \"flame\"\n[[stat]]\nname = \"f\"\ncolumn = \"smoke\"\n", "two statistics are named `f`"),

@@ -436,6 +436,26 @@ impl<'d> Tab<'d> {
         })
     }
 
+    /// `raw_list` with where each element (or the value) is in the file.
+    pub fn raw_list_at(&self, key: &str) -> Option<Vec<(String, Loc)>> {
+        let v = self.get(key)?;
+        let at = |s: &Spanned<DeValue<'_>>| {
+            let text = self.doc.src[s.span()].trim().to_string();
+            (text, Loc::of_offset(self.doc.src, s.span().start))
+        };
+        Some(match v.get_ref() {
+            DeValue::Array(a) => a.iter().map(at).collect(),
+            _ => vec![at(v)],
+        })
+    }
+
+    /// `raw` with where the value is in the file.
+    pub fn raw_at(&self, key: &str) -> Option<(String, Loc)> {
+        let v = self.get(key)?;
+        let text = self.doc.src[v.span()].trim().to_string();
+        Some((text, Loc::of_offset(self.doc.src, v.span().start)))
+    }
+
     pub fn has(&self, key: &str) -> bool {
         self.table.iter().any(|(k, _)| k.get_ref() == key)
     }

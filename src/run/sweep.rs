@@ -11,7 +11,7 @@
 
 use super::{outdir, stats::fmt, RunError, RunOpts};
 use crate::hash::{hex, StateHasher};
-use crate::input::{Check, Doc, SceneError, Tab};
+use crate::input::{Check, Doc, Loc, SceneError, Tab};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -65,6 +65,8 @@ pub struct Sweep {
     pub steps: Option<u64>,
     /// The swept keys, in order.
     pub keys: Vec<String>,
+    /// Where each point's value of each key is written in the sweep file (for messages).
+    locs: Vec<Vec<Option<Loc>>>,
     pub cases: Vec<Case>,
     pub stats: Vec<Stat>,
     /// The hash of the sweep file and the base scene.
@@ -84,9 +86,27 @@ impl Sweep {
         let sw = Self::read(&doc.root(), file, &text).map_err(refuse)?;
         doc.finish().map_err(refuse)?;
         for c in &sw.cases {
-            sw.scene_of(c)?;
+            sw.scene_of(c).map_err(|e| sw.locate(c, e))?;
         }
         Ok(sw)
+    }
+
+    /// An error of the base scene under one of a case's values, moved to where the sweep
+    /// file writes that value (the scene's loader names the `--set` it came from).
+    fn locate(&self, c: &Case, e: RunError) -> RunError {
+        let RunError::Scene(mut e) = e else { return e };
+        let sets = self.sets(c);
+        let from_set = |k: usize| -> bool {
+            let set = format!("{}={}", self.keys[k], c.values[k].as_deref().unwrap_or(""));
+            sets.contains(&set) && e.line == 0 && e.file == format!("{}: --set {set}", self.scene)
+        };
+        let found = (0..self.keys.len()).find(|&k| from_set(k));
+        if let Some(loc) = found.and_then(|k| self.locs[c.point][k]) {
+            e.msg = format!("in the base scene {}: {}", self.scene, e.msg);
+            e.file = self.file.clone();
+            (e.line, e.col) = (loc.line, loc.col);
+        }
+        RunError::Scene(e)
     }
 
     fn read(t: &Tab, file: &str, text: &str) -> Result<Sweep, SceneError> {
@@ -119,10 +139,17 @@ impl Sweep {
                 cases.push(Case {
                     point: i,
                     seed,
-                    values: values.clone(),
+                    values: values
+                        .iter()
+                        .map(|v| v.as_ref().map(|v| v.0.clone()))
+                        .collect(),
                 });
             }
         }
+        let locs = points
+            .iter()
+            .map(|p| p.iter().map(|v| v.as_ref().map(|v| v.1)).collect())
+            .collect();
         let tabs = t.tables("stat")?;
         let mut stats: Vec<Stat> = Vec::new();
         for st in &tabs {
@@ -145,6 +172,7 @@ impl Sweep {
             scene,
             steps,
             keys,
+            locs,
             cases,
             stats,
             key: hex(h.finish()),
@@ -210,16 +238,19 @@ fn seeds(t: &Tab) -> Result<Vec<u64>, SceneError> {
     Ok((1..=n).collect())
 }
 
+/// A point's value of a key as written, and where.
+type Written = (String, Loc);
+
 /// The swept keys and the points: the grid's product (the first key slowest), then the
 /// listed points.
 #[allow(clippy::type_complexity)]
-fn points(t: &Tab) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), SceneError> {
+fn points(t: &Tab) -> Result<(Vec<String>, Vec<Vec<Option<Written>>>), SceneError> {
     let mut keys: Vec<String> = Vec::new();
-    let mut points: Vec<BTreeMap<String, String>> = Vec::new();
+    let mut points: Vec<BTreeMap<String, Written>> = Vec::new();
     if let Some(g) = t.table("grid")? {
-        let mut grid: Vec<BTreeMap<String, String>> = vec![BTreeMap::new()];
+        let mut grid: Vec<BTreeMap<String, Written>> = vec![BTreeMap::new()];
         for k in g.keys() {
-            let vals = g.raw_list(&k).unwrap_or_default();
+            let vals = g.raw_list_at(&k).unwrap_or_default();
             if vals.is_empty() {
                 return Err(g.err_here(format!("grid key `{k}` has no values")));
             }
@@ -240,7 +271,7 @@ fn points(t: &Tab) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), SceneError
     for p in t.tables("point")? {
         let mut m = BTreeMap::new();
         for k in p.keys() {
-            let v = p.raw(&k).unwrap_or_default();
+            let v = p.raw_at(&k).unwrap_or_default();
             m.insert(k.clone(), v);
             if !keys.contains(&k) {
                 keys.push(k);
