@@ -91,7 +91,8 @@ impl<'a> Doc<'a> {
                 if let Some(i) = index {
                     walked = format!("{walked}[{i}]");
                 }
-                if !t.contains_key(name.as_str()) {
+                let absent = !t.contains_key(name.as_str());
+                if absent {
                     let span = k.span();
                     t.insert(
                         Spanned::new(span.clone(), name.clone().into()),
@@ -114,7 +115,11 @@ impl<'a> Doc<'a> {
                     _ => None,
                 };
                 let Some(next) = next else {
-                    let msg = format!("`{walked}` is not a table here (or needs an index [N])");
+                    let msg = if absent && index.is_some() {
+                        format!("the scene has no `[[{entries}]]`: --set changes an entry, it cannot add one")
+                    } else {
+                        format!("`{walked}` is not a table here (or needs an index [N])")
+                    };
                     return Err(Self::error_at(file, &c.text, at, &path, msg));
                 };
                 t = next;
