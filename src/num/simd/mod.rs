@@ -6,8 +6,10 @@
 //! Each operation is defined per lane on plain integers (the doc of each method), and every
 //! implementation computes exactly that: [`Portable`] on arrays (the definition, which runs
 //! anywhere and which the others are tested against), `Avx2` on one 256-bit register of
-//! four lanes (x86-64-v3; with 16 registers, one a value keeps the kernels out of memory)
-//! and `Neon` on two 128-bit registers of two lanes each (aarch64). A kernel is written once,
+//! four lanes (x86-64-v3; with 16 registers, one a value keeps the neighbour kernel out of
+//! memory) and `Neon` on two 128-bit registers of two lanes each (aarch64); [`Twice`] puts
+//! two values of one side by side (the AVX2 field: its long chain of dependent operations
+//! per pair wants two independent ones in flight). A kernel is written once,
 //! generic over `L8` and `#[inline(always)]`, and instantiated inside a function that
 //! enables the implementation's target features, so the lane operations are inlined into
 //! it and compiled with those instructions.
