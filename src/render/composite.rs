@@ -72,13 +72,42 @@ pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> 
 }
 
 /// [`compose`] into `rgb` (resized, its allocation kept): the ramps read from their tables,
-/// bands of rows in parallel, the clamp count an exact integer sum.
+/// bands of rows in parallel, sixteen pixels at a time by AVX-512 where the CPU has it (F,
+/// BW, VBMI) and the run's kernels are AVX-512 (the same bits either way), the clamp count
+/// an exact integer sum.
 pub fn compose_into(
     bg: &[[u8; 3]],
     flame: &[u32],
     smoke: &[u32],
     o: &RenderOpts,
     rgb: &mut Vec<u8>,
+) -> u64 {
+    let lanes = crate::num::vector::Kernels::default_for_run().avx512() && cpu_has_lanes();
+    compose_with(bg, flame, smoke, o, rgb, lanes)
+}
+
+/// Whether the CPU has what the AVX-512 compositing uses.
+pub(super) fn cpu_has_lanes() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        crate::num::vector::cpu_has_avx512()
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512vbmi")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`compose_into`], by AVX-512 if `lanes` (which the CPU must then have).
+fn compose_with(
+    bg: &[[u8; 3]],
+    flame: &[u32],
+    smoke: &[u32],
+    o: &RenderOpts,
+    rgb: &mut Vec<u8>,
+    lanes: bool,
 ) -> u64 {
     let n = bg.len();
     let (flame, smoke) = (&flame[..n], &smoke[..n]);
@@ -91,21 +120,40 @@ pub fn compose_into(
     rgb.par_chunks_mut(3 * CHUNK)
         .zip(bg.par_chunks(CHUNK))
         .zip(flame.par_chunks(CHUNK).zip(smoke.par_chunks(CHUNK)))
-        .map(|((out, bg), (flame, smoke))| {
-            let mut clamped = 0u64;
-            for (((out, bg), &f), &s) in out.chunks_exact_mut(3).zip(bg).zip(flame).zip(smoke) {
-                let light = ft[f.min(65535) as usize];
-                let base = [0, 8, 16].map(|sh| (light >> sh) & 255);
-                let base = [0, 1, 2].map(|c| bg[c] as u32 + base[c]);
-                let sc = st[s.min(65535) as usize];
-                let smoke_colour = [sc as u8, (sc >> 8) as u8, (sc >> 16) as u8];
-                let (c, k) = pixel(base, smoke_colour, s, k_q16);
-                clamped += k as u64;
-                out.copy_from_slice(&c);
-            }
-            clamped
-        })
+        .map(|((out, bg), fs)| compose_chunk(out, bg, fs, (ft, st), k_q16, lanes))
         .sum()
+}
+
+/// eq. (15) on a run of pixels: the lanes' share first, if `lanes`, then the rest.
+fn compose_chunk(
+    out: &mut [u8],
+    bg: &[[u8; 3]],
+    (flame, smoke): (&[u32], &[u32]),
+    (ft, st): (&[u32], &[u32]),
+    k_q16: i64,
+    lanes: bool,
+) -> u64 {
+    let (mut done, mut clamped) = (0, 0u64);
+    #[cfg(target_arch = "x86_64")]
+    if lanes && (0..=super::composite_avx512::MAX_K).contains(&k_q16) {
+        // SAFETY: `lanes` only where the CPU has the kernel's features.
+        (done, clamped) =
+            unsafe { super::composite_avx512::compose(out, bg, (flame, smoke), (ft, st), k_q16) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = lanes;
+    let rest = out[3 * done..].chunks_exact_mut(3).zip(&bg[done..]);
+    for ((out, bg), (&f, &s)) in rest.zip(flame[done..].iter().zip(&smoke[done..])) {
+        let light = ft[f.min(65535) as usize];
+        let base = [0, 8, 16].map(|sh| (light >> sh) & 255);
+        let base = [0, 1, 2].map(|c| bg[c] as u32 + base[c]);
+        let sc = st[s.min(65535) as usize];
+        let smoke_colour = [sc as u8, (sc >> 8) as u8, (sc >> 16) as u8];
+        let (c, k) = pixel(base, smoke_colour, s, k_q16);
+        clamped += k as u64;
+        out.copy_from_slice(&c);
+    }
+    clamped
 }
 
 /// The scene underneath: obstacles and fuel cells, sampled at pixel centres.
@@ -345,6 +393,69 @@ fn overlay_arrows<N: Real>(snap: &Snapshot<N>, px: &ToPixels, f: &mut Frame) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The compositing as first written, a pixel at a time from the ramps' colours: the
+    /// reference for the tables and the lanes.
+    fn reference(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> (Vec<u8>, u64) {
+        let mut clamped = 0;
+        let mut rgb = Vec::new();
+        for i in 0..bg.len() {
+            let light = o.flame_ramp.colour(flame[i]);
+            let base = [0, 1, 2].map(|c| bg[i][c] as u32 + light[c] as u32);
+            let (c, k) = pixel(base, o.smoke_ramp.colour(smoke[i]), smoke[i], o.k_q16);
+            clamped += k as u64;
+            rgb.extend(c);
+        }
+        (rgb, clamped)
+    }
+
+    /// The scalar and the AVX-512 compositing equal the reference on random pixels, every
+    /// smoke height (all of t), sizes off the lanes' multiple of 16, and k from 0 to past
+    /// the lanes' bound (where the scalar code takes over).
+    #[test]
+    fn compositing_equals_the_reference() {
+        let mut r = crate::rng::Stream::new(13, 4);
+        let lanes = cpu_has_lanes();
+        println!("AVX-512 compositing on this CPU: {lanes}");
+        let value = |r: &mut crate::rng::Stream| match r.below(5) {
+            0 => 0,
+            1 => r.below(1 << 32) as u32,
+            2 => 65535 + r.below(3) as u32,
+            _ => r.below(65536) as u32,
+        };
+        let ks = [
+            0,
+            1,
+            65534,
+            65535,
+            65536,
+            65537,
+            3 * 65536 + 5,
+            1 << 26,
+            (1 << 26) + 1,
+        ];
+        let ks = ks.into_iter().chain([1000 * 65536, -1, i64::MAX / 65536]);
+        for (round, k) in ks.enumerate() {
+            let n = [0, 1, 15, 16, 17, 100, 65536, 16384 + 37][round % 8].max(65536 * (round % 2));
+            let bg: Vec<[u8; 3]> = (0..n).map(|_| [0; 3].map(|_| r.below(256) as u8)).collect();
+            let flame: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
+            let mut smoke: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
+            if n >= 65536 {
+                smoke[..65536].iter_mut().zip(0..).for_each(|(s, v)| *s = v);
+            }
+            let o = RenderOpts {
+                k_q16: k,
+                smoke_ramp: [super::super::ramp::CIGARETTE, super::super::ramp::CHIMNEY][round % 2],
+                ..RenderOpts::with_size(1, 1)
+            };
+            let want = reference(&bg, &flame, &smoke, &o);
+            for lanes in [false, lanes] {
+                let mut rgb = vec![7; 5];
+                let clamped = compose_with(&bg, &flame, &smoke, &o, &mut rgb, lanes);
+                assert!((rgb, clamped) == want, "k {k}, {n} pixels, lanes {lanes}");
+            }
+        }
+    }
 
     #[test]
     fn eq15_on_known_pixels() {
