@@ -7,7 +7,8 @@
 //! cut into bands of [`BAND`] rows drawn in parallel, each band drawing the segments that
 //! touch it (binned once per frame), so a frame is the same at any thread count (a pixel's
 //! value is the maximum over its segments, which no order changes). In each row a segment
-//! visits only the pixels a conservative span says may lie within w of it. Segments of at
+//! visits only the pixels a conservative span says may lie within w of it (or, in the
+//! AVX-512 kernel, the whole row of a box at most eight pixels wide). Segments of at
 //! most about 120 pixels (the streamlines of a step) run the formula in `i64` with the
 //! divisions by invariant divisors as multiplications (`Recip`); longer ones run it in
 //! `i128` as written, and segments with coordinates beyond 2^30 (1/256 px) run it as written
@@ -517,8 +518,9 @@ pub(super) struct FastSeg {
     xmin: i64,
     xmax: i64,
     slope_q16: i64,
-    x0: i64,
-    x1: i64,
+    /// The box's first and last pixel of a row, on the buffer.
+    pub x0: i64,
+    pub x1: i64,
 }
 
 /// The bound on the fast tier's |p - a|, |p - b| under which the AVX-512 kernel's values fit
