@@ -18,8 +18,10 @@ use super::streamlines::Segment;
 use super::SUB;
 use rayon::prelude::*;
 
-/// Rows of a band, the unit of parallel work.
-pub const BAND: usize = 16;
+/// Rows of a band, the unit of parallel work. 64: a streamline of a step (up to about 14
+/// rows with its skirt) then mostly lies in one band, so fewer are binned, copied and set
+/// up twice, and a 768-row frame still has 12 bands a buffer to share among the threads.
+pub const BAND: usize = 64;
 
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ZBuffer {
@@ -904,7 +906,8 @@ mod tests {
         let mut rasters = [Raster::with_lanes(false), Raster::with_lanes(true)];
         println!("AVX-512 kernel on this CPU: {}", rasters[1].lanes());
         for round in 0..300 {
-            let sizes = [(1, 1), (7, 5), (37, 23), (64, 48), (130, 97)];
+            // The last with several bands (and segments across their edges).
+            let sizes = [(1, 1), (7, 5), (37, 23), (64, 48), (130, 97), (40, 300)];
             let (width, height) = sizes[round % sizes.len()];
             let ws = [
                 1,
