@@ -519,7 +519,9 @@ pub(super) struct FastSeg {
     ymax: i64,
     xmin: i64,
     xmax: i64,
-    slope_q16: i64,
+    /// dx / dy in Q16 for the spans, once asked for (`with_slope`: a division, which the
+    /// rows over the box need not pay).
+    slope_q16: Option<i64>,
     /// The box's first and last pixel of a row, on the buffer.
     pub x0: i64,
     pub x1: i64,
@@ -548,9 +550,19 @@ impl FastSeg {
             ymax: a.1.max(b.1),
             xmin: a.0.min(b.0),
             xmax: a.0.max(b.0),
-            slope_q16: if d.1 == 0 { 0 } else { (d.0 << 16) / d.1 },
+            slope_q16: None,
             x0: p.x0 as i64,
             x1: p.x1 as i64,
+        }
+    }
+
+    /// The segment with its slope, for [`FastSeg::span`].
+    #[inline(always)]
+    pub fn with_slope(self) -> FastSeg {
+        let d = self.d;
+        FastSeg {
+            slope_q16: Some(if d.1 == 0 { 0 } else { (d.0 << 16) / d.1 }),
+            ..self
         }
     }
 
@@ -567,8 +579,12 @@ impl FastSeg {
         let (sl, sr) = if self.d.1 == 0 {
             (self.xmin, self.xmax)
         } else {
-            let xa = self.a.0 + (((lo - self.a.1) * self.slope_q16) >> 16);
-            let xb = self.a.0 + (((hi - self.a.1) * self.slope_q16) >> 16);
+            // Without `with_slope` (never, in the loops), the same value, dearer.
+            let slope = self
+                .slope_q16
+                .unwrap_or_else(|| (self.d.0 << 16) / self.d.1);
+            let xa = self.a.0 + (((lo - self.a.1) * slope) >> 16);
+            let xb = self.a.0 + (((hi - self.a.1) * slope) >> 16);
             (xa.min(xb), xa.max(xb))
         };
         let first = (sl - w - PAD).div_euclid(SUB).max(self.x0);
@@ -597,12 +613,16 @@ fn fast_rows<S: Isqrt>(
     #[cfg(target_arch = "x86_64")]
     if s.lanes && pen.lanes {
         if let Some(t) = &pen.table {
+            // floor((2^64 - 1) / w) >> 12 = floor((2^52 - 1) / w): no multiple of w lies in
+            // between (2^52 - 1, 2^52 - 2^-12], the two numerators over 2^12.
+            let wm = (w, div_w.m >> 12);
             // SAFETY: `pen.lanes` is set only where the CPU has the kernel's features; the
             // segment's bound is `s.lanes`, w <= 2^11 where there is a table.
-            unsafe { super::raster_avx512::rows(data, width, row0, y0, y1, &s, w, t) };
+            unsafe { super::raster_avx512::rows(data, width, row0, (y0, y1), &s, wm, t) };
             return;
         }
     }
+    let s = s.with_slope();
     let div_len2 = Recip::new(len2.max(1) as u64);
     let ic = s.ic as u64;
     let step_dot = SUB * d.0;
@@ -976,6 +996,10 @@ mod tests {
                 _ => r.below(d * 4 + 1).min((1 << 62) - 1),
             };
             assert_eq!(Recip::new(d).div(n), n / d, "{n} / {d}");
+        }
+        // The AVX-512 kernel's 52-bit reciprocal of w, from the 64-bit one.
+        for d in (1..1 << 16).chain((0..10_000).map(|_| r.below(1 << 62) + 1)) {
+            assert_eq!(Recip::new(d).m >> 12, ((1u64 << 52) - 1) / d, "{d}");
         }
         for d in [1, 2, 3, 7, 255, 256, 65535, (1 << 31) - 1, 1 << 31] {
             for n in [0, 1, d - 1, d, d + 1, (1 << 62) - 1, (1 << 62) - d] {

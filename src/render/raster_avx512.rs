@@ -43,7 +43,7 @@ struct Lanes<'t> {
 impl Lanes<'_> {
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn new<'t>(s: &FastSeg, w: i64, table: &'t SqrtTable) -> Lanes<'t> {
+    fn new<'t>(s: &FastSeg, (w, m52_w): (i64, u64), table: &'t SqrtTable) -> Lanes<'t> {
         let set = _mm512_set1_epi64;
         Lanes {
             d0: set(s.d.0),
@@ -52,7 +52,7 @@ impl Lanes<'_> {
             m_len2: set((((1u64 << 52) - 1) / s.len2.max(1) as u64) as i64),
             w: set(w),
             w2: set(w * w),
-            m_w: set((((1u64 << 52) - 1) / w as u64) as i64),
+            m_w: set(m52_w as i64),
             log_w: set(w.trailing_zeros() as i64),
             ic: set(s.ic as i64),
             table: &table.t,
@@ -109,31 +109,30 @@ unsafe fn max_into(p: *mut u32, k: __mmask8, v: __m256i) {
 }
 
 /// Draws the rows y0..=y1 of segment `s` (bound `s.lanes`) into `data`, which starts at row
-/// `row0`, with skirt half-width w (<= 2^11) and its square-root table.
+/// `row0`, with skirt half-width w (<= 2^11), floor((2^52 - 1) / w) and w's square-root
+/// table.
 ///
 /// # Safety
 /// The CPU must have AVX-512 F, DQ, VL and IFMA.
-#[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx512ifma")]
 pub(super) unsafe fn rows(
     data: &mut [u32],
     width: usize,
     row0: i64,
-    y0: i64,
-    y1: i64,
+    (y0, y1): (i64, i64),
     s: &FastSeg,
-    w: i64,
+    (w, m52_w): (i64, u64),
     table: &SqrtTable,
 ) {
-    debug_assert!(s.lanes && w <= 1 << 11);
-    let l = Lanes::new(s, w, table);
+    debug_assert!(s.lanes && w <= 1 << 11 && m52_w == ((1 << 52) - 1) / w as u64);
+    let l = Lanes::new(s, (w, m52_w), table);
     let narrow = s.x1 - s.x0 < SUB_LANES;
     // A skirt of a power of two (the default's 2 px among them) divides by a shift.
     match (narrow, w.count_ones() == 1) {
         (true, true) => box_rows::<true>(data, width, row0, (y0, y1), s, &l),
         (true, false) => box_rows::<false>(data, width, row0, (y0, y1), s, &l),
-        (false, true) => span_rows::<true>(data, width, row0, (y0, y1), s, w, &l),
-        (false, false) => span_rows::<false>(data, width, row0, (y0, y1), s, w, &l),
+        (false, true) => span_rows::<true>(data, width, row0, (y0, y1), &s.with_slope(), w, &l),
+        (false, false) => span_rows::<false>(data, width, row0, (y0, y1), &s.with_slope(), w, &l),
     }
 }
 
