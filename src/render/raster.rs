@@ -7,7 +7,8 @@
 //! cut into bands of [`BAND`] rows drawn in parallel, each band drawing the segments that
 //! touch it (binned once per frame), so a frame is the same at any thread count (a pixel's
 //! value is the maximum over its segments, which no order changes). In each row a segment
-//! visits only the pixels a conservative span says may lie within w of it. Segments of at
+//! visits only the pixels a conservative span says may lie within w of it (or, in the
+//! AVX-512 kernel, the whole row of a box at most eight pixels wide). Segments of at
 //! most about 120 pixels (the streamlines of a step) run the formula in `i64` with the
 //! divisions by invariant divisors as multiplications (`Recip`); longer ones run it in
 //! `i128` as written, and segments with coordinates beyond 2^30 (1/256 px) run it as written
@@ -17,8 +18,10 @@ use super::streamlines::Segment;
 use super::SUB;
 use rayon::prelude::*;
 
-/// Rows of a band, the unit of parallel work.
-pub const BAND: usize = 16;
+/// Rows of a band, the unit of parallel work. 64: a streamline of a step (up to about 14
+/// rows with its skirt) then mostly lies in one band, so fewer are binned, copied and set
+/// up twice, and a 768-row frame still has 12 bands a buffer to share among the threads.
+pub const BAND: usize = 64;
 
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ZBuffer {
@@ -516,9 +519,12 @@ pub(super) struct FastSeg {
     ymax: i64,
     xmin: i64,
     xmax: i64,
-    slope_q16: i64,
-    x0: i64,
-    x1: i64,
+    /// dx / dy in Q16 for the spans, once asked for (`with_slope`: a division, which the
+    /// rows over the box need not pay).
+    slope_q16: Option<i64>,
+    /// The box's first and last pixel of a row, on the buffer.
+    pub x0: i64,
+    pub x1: i64,
 }
 
 /// The bound on the fast tier's |p - a|, |p - b| under which the AVX-512 kernel's values fit
@@ -544,9 +550,19 @@ impl FastSeg {
             ymax: a.1.max(b.1),
             xmin: a.0.min(b.0),
             xmax: a.0.max(b.0),
-            slope_q16: if d.1 == 0 { 0 } else { (d.0 << 16) / d.1 },
+            slope_q16: None,
             x0: p.x0 as i64,
             x1: p.x1 as i64,
+        }
+    }
+
+    /// The segment with its slope, for [`FastSeg::span`].
+    #[inline(always)]
+    pub fn with_slope(self) -> FastSeg {
+        let d = self.d;
+        FastSeg {
+            slope_q16: Some(if d.1 == 0 { 0 } else { (d.0 << 16) / d.1 }),
+            ..self
         }
     }
 
@@ -563,8 +579,12 @@ impl FastSeg {
         let (sl, sr) = if self.d.1 == 0 {
             (self.xmin, self.xmax)
         } else {
-            let xa = self.a.0 + (((lo - self.a.1) * self.slope_q16) >> 16);
-            let xb = self.a.0 + (((hi - self.a.1) * self.slope_q16) >> 16);
+            // Without `with_slope` (never, in the loops), the same value, dearer.
+            let slope = self
+                .slope_q16
+                .unwrap_or_else(|| (self.d.0 << 16) / self.d.1);
+            let xa = self.a.0 + (((lo - self.a.1) * slope) >> 16);
+            let xb = self.a.0 + (((hi - self.a.1) * slope) >> 16);
             (xa.min(xb), xa.max(xb))
         };
         let first = (sl - w - PAD).div_euclid(SUB).max(self.x0);
@@ -593,12 +613,16 @@ fn fast_rows<S: Isqrt>(
     #[cfg(target_arch = "x86_64")]
     if s.lanes && pen.lanes {
         if let Some(t) = &pen.table {
+            // floor((2^64 - 1) / w) >> 12 = floor((2^52 - 1) / w): no multiple of w lies in
+            // between (2^52 - 1, 2^52 - 2^-12], the two numerators over 2^12.
+            let wm = (w, div_w.m >> 12);
             // SAFETY: `pen.lanes` is set only where the CPU has the kernel's features; the
             // segment's bound is `s.lanes`, w <= 2^11 where there is a table.
-            unsafe { super::raster_avx512::rows(data, width, row0, y0, y1, &s, w, t) };
+            unsafe { super::raster_avx512::rows(data, width, row0, (y0, y1), &s, wm, t) };
             return;
         }
     }
+    let s = s.with_slope();
     let div_len2 = Recip::new(len2.max(1) as u64);
     let ic = s.ic as u64;
     let step_dot = SUB * d.0;
@@ -902,7 +926,8 @@ mod tests {
         let mut rasters = [Raster::with_lanes(false), Raster::with_lanes(true)];
         println!("AVX-512 kernel on this CPU: {}", rasters[1].lanes());
         for round in 0..300 {
-            let sizes = [(1, 1), (7, 5), (37, 23), (64, 48), (130, 97)];
+            // The last with several bands (and segments across their edges).
+            let sizes = [(1, 1), (7, 5), (37, 23), (64, 48), (130, 97), (40, 300)];
             let (width, height) = sizes[round % sizes.len()];
             let ws = [
                 1,
@@ -971,6 +996,10 @@ mod tests {
                 _ => r.below(d * 4 + 1).min((1 << 62) - 1),
             };
             assert_eq!(Recip::new(d).div(n), n / d, "{n} / {d}");
+        }
+        // The AVX-512 kernel's 52-bit reciprocal of w, from the 64-bit one.
+        for d in (1..1 << 16).chain((0..10_000).map(|_| r.below(1 << 62) + 1)) {
+            assert_eq!(Recip::new(d).m >> 12, ((1u64 << 52) - 1) / d, "{d}");
         }
         for d in [1, 2, 3, 7, 255, 256, 65535, (1 << 31) - 1, 1 << 31] {
             for n in [0, 1, d - 1, d, d + 1, (1 << 62) - 1, (1 << 62) - d] {
