@@ -65,28 +65,35 @@ unsafe fn lzcnt(a: R) -> R {
     _mm256_sub_epi64(_mm256_set1_epi64x(64), _mm256_add_epi64(n, x))
 }
 
-/// The bit length of each 32-bit lane (0 for 0), by the same binary search.
+/// The bit length of each 32-bit lane (0 for 0): two steps of the binary search leave
+/// x < 2^8, whose length is the larger of two nibble tables' entries (one vpshufb each: the
+/// high nibble's length plus four, the low nibble's length), in place of four more steps.
 #[inline(always)]
 unsafe fn bit_length32(x: R) -> R {
     let top = _mm256_cmpeq_epi32(_mm256_srli_epi32::<16>(x), _mm256_setzero_si256());
     let mut n = _mm256_andnot_si256(top, _mm256_set1_epi32(16));
     let mut x = _mm256_srlv_epi32(x, n);
-    // x < 2^16 from here: the signed compares are exact.
-    macro_rules! step {
-        ($s:literal) => {
-            let k = _mm256_and_si256(
-                _mm256_cmpgt_epi32(x, _mm256_set1_epi32((1 << $s) - 1)),
-                _mm256_set1_epi32($s),
-            );
-            x = _mm256_srlv_epi32(x, k);
-            n = _mm256_add_epi32(n, k);
-        };
-    }
-    step!(8);
-    step!(4);
-    step!(2);
-    step!(1);
-    _mm256_add_epi32(n, x)
+    // x < 2^16 from here: the signed compare is exact.
+    let k = _mm256_and_si256(
+        _mm256_cmpgt_epi32(x, _mm256_set1_epi32(255)),
+        _mm256_set1_epi32(8),
+    );
+    x = _mm256_srlv_epi32(x, k);
+    n = _mm256_add_epi32(n, k);
+    // x < 2^8: each dword's low byte holds it, its other bytes are 0 (entries 0 below).
+    #[rustfmt::skip]
+    let high = _mm256_setr_epi8(
+        0, 5, 6, 6, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 8, 8,
+        0, 5, 6, 6, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 8, 8,
+    );
+    #[rustfmt::skip]
+    let low = _mm256_setr_epi8(
+        0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
+        0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
+    );
+    let h = _mm256_shuffle_epi8(high, _mm256_srli_epi32::<4>(x));
+    let l = _mm256_shuffle_epi8(low, _mm256_and_si256(x, _mm256_set1_epi32(15)));
+    _mm256_add_epi32(n, _mm256_max_epu8(h, l))
 }
 
 /// `lzcnt_in` of two registers by one search over eight 32-bit lanes: a lane in
