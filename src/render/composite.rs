@@ -133,15 +133,18 @@ fn compose_chunk(
     k_q16: i64,
     lanes: bool,
 ) -> u64 {
-    let (mut done, mut clamped) = (0, 0u64);
     #[cfg(target_arch = "x86_64")]
-    if lanes && (0..=super::composite_avx512::MAX_K).contains(&k_q16) {
+    let (done, mut clamped) = if lanes && (0..=super::composite_avx512::MAX_K).contains(&k_q16) {
         // SAFETY: `lanes` only where the CPU has the kernel's features.
-        (done, clamped) =
-            unsafe { super::composite_avx512::compose(out, bg, (flame, smoke), (ft, st), k_q16) };
-    }
+        unsafe { super::composite_avx512::compose(out, bg, (flame, smoke), (ft, st), k_q16) }
+    } else {
+        (0, 0u64)
+    };
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = lanes;
+    let (done, mut clamped) = {
+        let _ = lanes;
+        (0, 0u64)
+    };
     let rest = out[3 * done..].chunks_exact_mut(3).zip(&bg[done..]);
     for ((out, bg), (&f, &s)) in rest.zip(flame[done..].iter().zip(&smoke[done..])) {
         let light = ft[f.min(65535) as usize];
