@@ -424,41 +424,25 @@ impl<'d> Tab<'d> {
         k.into_iter().map(|k| k.1).collect()
     }
 
-    /// The source text of `key`'s value, whole.
-    pub fn raw(&self, key: &str) -> Option<String> {
-        let v = self.get(key)?;
-        Some(self.doc.src[v.span()].trim().to_string())
-    }
-
     /// The source text of `key`'s value, or of each element when it is an array (a value as
-    /// written, to be handed on as TOML).
-    pub fn raw_list(&self, key: &str) -> Option<Vec<String>> {
-        let v = self.get(key)?;
-        let text = |s: &Spanned<DeValue<'_>>| self.doc.src[s.span()].trim().to_string();
-        Some(match v.get_ref() {
-            DeValue::Array(a) => a.iter().map(text).collect(),
-            _ => vec![text(v)],
-        })
-    }
-
-    /// `raw_list` with where each element (or the value) is in the file.
+    /// written, to be handed on as TOML), each with where it is in the file.
     pub fn raw_list_at(&self, key: &str) -> Option<Vec<(String, Loc)>> {
         let v = self.get(key)?;
-        let at = |s: &Spanned<DeValue<'_>>| {
-            let text = self.doc.src[s.span()].trim().to_string();
-            (text, Loc::of_offset(self.doc.src, s.span().start))
-        };
         Some(match v.get_ref() {
-            DeValue::Array(a) => a.iter().map(at).collect(),
-            _ => vec![at(v)],
+            DeValue::Array(a) => a.iter().map(|e| self.written(e)).collect(),
+            _ => vec![self.written(v)],
         })
     }
 
-    /// `raw` with where the value is in the file.
+    /// The source text of `key`'s value, whole, with where it is in the file.
     pub fn raw_at(&self, key: &str) -> Option<(String, Loc)> {
-        let v = self.get(key)?;
+        self.get(key).map(|v| self.written(v))
+    }
+
+    /// A value's source text and where it starts.
+    fn written(&self, v: &Spanned<DeValue<'_>>) -> (String, Loc) {
         let text = self.doc.src[v.span()].trim().to_string();
-        Some((text, Loc::of_offset(self.doc.src, v.span().start)))
+        (text, Loc::of_offset(self.doc.src, v.span().start))
     }
 
     pub fn has(&self, key: &str) -> bool {
