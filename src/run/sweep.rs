@@ -95,10 +95,10 @@ impl Sweep {
     /// file writes that value (the scene's loader names the `--set` it came from).
     fn locate(&self, c: &Case, e: RunError) -> RunError {
         let RunError::Scene(mut e) = e else { return e };
-        let sets = self.sets(c);
         let from_set = |k: usize| -> bool {
-            let set = format!("{}={}", self.keys[k], c.values[k].as_deref().unwrap_or(""));
-            sets.contains(&set) && e.line == 0 && e.file == format!("{}: --set {set}", self.scene)
+            c.values[k].as_deref().is_some_and(|v| {
+                e.line == 0 && e.file == format!("{}: --set {}={v}", self.scene, self.keys[k])
+            })
         };
         let found = (0..self.keys.len()).find(|&k| from_set(k));
         if let Some(loc) = found.and_then(|k| self.locs[c.point][k]) {
