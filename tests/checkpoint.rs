@@ -270,6 +270,41 @@ fn frames_and_gif_resume_and_steps_extend_a_run() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// A run resumed from a checkpoint after its last frame draws no frame of its own, yet its
+/// plots/ridge_profile.png (figure 7, from the last frame) is the straight run's, byte for
+/// byte: the profile is in the checkpoint.
+#[test]
+fn the_ridge_profile_survives_a_resume_after_the_last_frame() {
+    let d = tmp("profile");
+    let src = experiment("board")
+        .replace("steps = 600", "steps = 45")
+        .replace("every = 30", "every = 20\nprofile = true");
+    let scene = d.join("board.toml");
+    std::fs::write(&scene, &src).unwrap();
+    let s = scene.to_str().unwrap();
+    let (straight, ck) = (d.join("straight"), d.join("ck"));
+    ok(&["run", s, "--out", straight.to_str().unwrap(), "--quiet"]);
+    let ck_s = ck.to_str().unwrap();
+    ok(&[
+        "run",
+        s,
+        "--out",
+        ck_s,
+        "--checkpoint-every",
+        "42",
+        "--quiet",
+    ]);
+    let plot = "plots/ridge_profile.png";
+    let want = read(&straight.join(plot));
+    assert!(!want.is_empty());
+    // Frames at 20 and 40; resuming from 42 removes the plots the first run drew after it.
+    ok(&["resume", ck_s, "--from", "42", "--quiet"]);
+    assert_eq!(summary(&ck)["final_hash"], summary(&straight)["final_hash"]);
+    assert!(ck.join(plot).exists(), "the resumed run drew no {plot}");
+    assert_eq!(read(&ck.join(plot)), want, "{plot}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// One line on stderr, exit status 2, naming the checkpoint and the reason.
 fn refused(args: &[&str], words: &str) {
     let o = kaen(args);

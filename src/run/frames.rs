@@ -100,13 +100,38 @@ impl<N: Real> Exposure<N> {
     }
 }
 
-/// What frames a run has drawn, as a checkpoint keeps it: the exposure's streamlines and
-/// the hashes and clamp count of the frames written.
+/// What frames a run has drawn, as a checkpoint keeps it: the exposure's streamlines, the
+/// hashes and clamp count of the frames written, and the last frame's ridge profile (so a
+/// run resumed after its last frame still draws plots/ridge_profile.png).
 #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct FramesState {
     ring: Vec<Vec<Segment>>,
     hashes: Vec<(u64, u64)>,
     clamped: u64,
+    profile: Option<RidgeProfile>,
+}
+
+/// What the ridge-profile plot (figure 7) is drawn from: the cross-section of a frame's
+/// longest streamline through its kind's unfiltered ridge buffer, its closed form, and the
+/// streamline's intensity. Kept as the plot's points rather than the frame's buffer: a
+/// checkpoint carries a few kilobytes, not megabytes.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RidgeProfile {
+    pub sim: Points,
+    pub tent: Points,
+    pub ic: u32,
+}
+
+impl RidgeProfile {
+    /// The profile of streamline `s` in ridge buffer `z` for ridges `w_q8` wide (Q8 px).
+    pub fn of(z: &ZBuffer, s: &Segment, w_q8: i64) -> RidgeProfile {
+        let (sim, tent) = profile(z, s, w_q8);
+        RidgeProfile {
+            sim,
+            tent,
+            ic: s.ic,
+        }
+    }
 }
 
 impl FramesState {
@@ -124,8 +149,8 @@ pub struct FrameWriter<N: Real> {
     pub hashes: Vec<(u64, u64)>,
     /// Colour channels clamped at 255 over every frame written (the render's saturations).
     pub clamped: u64,
-    /// For the profile plot: the last frame's flame ridge buffer and streamline.
-    pub last_profile: Option<(ZBuffer, Segment)>,
+    /// For the profile plot: the last frame's ridge profile.
+    pub last_profile: Option<RidgeProfile>,
 }
 
 fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
@@ -172,6 +197,7 @@ impl<N: Real> FrameWriter<N> {
         if let Some(st) = resume {
             fw.exposure.ring = st.ring.into();
             fw.clamped = st.clamped;
+            fw.last_profile = st.profile;
             for &(step, _) in &st.hashes {
                 let path = fw.dir.join(format!("{step:05}.png"));
                 let (w, h, rgb) = read_frame(&path)?;
@@ -187,6 +213,7 @@ impl<N: Real> FrameWriter<N> {
             ring: self.exposure.ring.iter().cloned().collect(),
             hashes: self.hashes.clone(),
             clamped: self.clamped,
+            profile: self.last_profile.clone(),
         }
     }
 
@@ -210,9 +237,13 @@ impl<N: Real> FrameWriter<N> {
             return Ok(());
         }
         let f = if self.exposure.opts.profile {
-            let (f, flame, _, seg) = self.exposure.layers(eng);
+            let (f, flame, smoke, seg) = self.exposure.layers(eng);
             if let Some(seg) = seg {
-                self.last_profile = Some((flame, seg));
+                // The streamline's own kind of ridges: a smoke line is not in the flame
+                // buffer.
+                let z = if seg.smoke { &smoke } else { &flame };
+                let w = self.exposure.opts.w;
+                self.last_profile = Some(RidgeProfile::of(z, &seg, w));
             }
             f
         } else {
@@ -250,7 +281,7 @@ fn read_frame(path: &Path) -> Result<(u32, u32, Vec<u8>), RunError> {
 pub type Points = Vec<(f64, f64)>;
 
 /// The cross-section of a streamline's ridge through its midpoint, perpendicular to it, in the
-/// unfiltered flame buffer: (distance in pixels, value), and the tent ic (1 - d/w).
+/// unfiltered ridge buffer of its kind: (distance in pixels, value), and the tent ic (1 - d/w).
 pub fn profile(z: &ZBuffer, s: &Segment, w_q8: i64) -> (Points, Points) {
     let sub = crate::render::SUB as f64;
     let (mx, my) = (

@@ -370,11 +370,10 @@ fn ridge_profile<N: Real>(
     scene: &Scene,
     f: &frames::FrameWriter<N>,
 ) -> Result<(), RunError> {
-    let Some((z, seg)) = f.last_profile.clone() else {
+    let Some(frames::RidgeProfile { sim, tent, ic }) = f.last_profile.clone() else {
         return Ok(());
     };
     let w = scene.render.as_ref().map(|o| o.w).unwrap_or(512);
-    let (sim, tent) = frames::profile(&z, &seg, w);
     let chart = plot::Chart {
         title: "Cross-section of a streamline's ridge (figure 7)".into(),
         x_label: "distance from the streamline (pixels)".into(),
@@ -383,7 +382,7 @@ fn ridge_profile<N: Real>(
             plot::Series::line("Z-buffer (pixel centres)", sim),
             plot::Series::closed_form("tent ic (1 - d/w)", tent),
         ],
-        note: Some(format!("ic = {}, w = {} px", seg.ic, w as f64 / 256.0)),
+        note: Some(format!("ic = {ic}, w = {} px", w as f64 / 256.0)),
         ..plot::Chart::default()
     };
     let fig = plot::Figure::single(plot::Panel::Chart(Box::new(chart)), (900, 560));
