@@ -29,8 +29,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 10] = b"KAEN-CKPT\n";
-/// The layout above; a checkpoint of another format is refused.
-pub const FORMAT: u32 = 1;
+/// The layout above; a checkpoint of another format is refused. Format 2: the output
+/// state's frames carry the last frame's ridge profile.
+pub const FORMAT: u32 = 2;
 /// The folder of a run's checkpoints.
 pub const DIR: &str = "checkpoints";
 
