@@ -32,8 +32,10 @@ pub struct Grid<N: Real> {
     order: Vec<u32>,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
-    /// Scratch for the sort within cells: each point's x with its index.
-    keyed: Vec<(N, u32)>,
+    /// Scratch for the sort within cells: the points' x and indices in cell order, each cell
+    /// in index order (the counting sort's output).
+    fill_x: Vec<N>,
+    fill_i: Vec<u32>,
 }
 
 impl<N: Real> Grid<N> {
@@ -48,7 +50,8 @@ impl<N: Real> Grid<N> {
             order: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
-            keyed: Vec::new(),
+            fill_x: Vec::new(),
+            fill_i: Vec::new(),
         }
     }
 
@@ -78,11 +81,21 @@ impl<N: Real> Grid<N> {
         v.mul(inv).floor_i64().clamp(0, n - 1)
     }
 
-    /// Sorts the points into cells (reusing the buffers). The cells of the points and the
-    /// copies in and out of the sort run in parallel chunks; the counting sort itself is one
-    /// pass.
+    /// Sorts the points into cells (reusing the buffers): the cells of the points in parallel
+    /// chunks, a stable counting sort of the points with their x (one serial pass), then the
+    /// sort within each cell into `order`, cells in parallel.
     pub fn build(&mut self, xs: &[N], ys: &[N]) {
-        let cells = (self.nx * self.ny) as usize;
+        self.clamped = self.find_cells(xs, ys);
+        self.count_cells();
+        self.fill(xs);
+        let cells = self.cells();
+        self.order.resize(xs.len(), 0);
+        let filled = (&self.fill_x[..], &self.fill_i[..]);
+        sort_cells(filled, &mut self.order, &self.start, 0, cells);
+    }
+
+    /// Sets each point's cell in `cell_of`; returns whether a point lay off the grid.
+    fn find_cells(&mut self, xs: &[N], ys: &[N]) -> bool {
         let inv = self.inv_cell.unwrap_or(N::ZERO);
         let (nx, ny) = (self.nx, self.ny);
         self.cell_of.resize(xs.len(), 0);
@@ -103,8 +116,12 @@ impl<N: Real> Grid<N> {
             // OR is order-free: the flag is the same at any thread count.
             clamped.fetch_or(off, std::sync::atomic::Ordering::Relaxed);
         });
-        let clamped = clamped.into_inner();
-        self.clamped = clamped;
+        clamped.into_inner()
+    }
+
+    /// `start` from the cells of the points: each cell's count, then their running sum.
+    fn count_cells(&mut self) {
+        let cells = (self.nx * self.ny) as usize;
         self.start.clear();
         self.start.resize(cells + 1, 0);
         for &c in &self.cell_of {
@@ -113,36 +130,22 @@ impl<N: Real> Grid<N> {
         for c in 0..cells {
             self.start[c + 1] += self.start[c];
         }
-        self.order.clear();
-        self.order.resize(xs.len(), 0);
-        // Fill with a running cursor per cell, in index order (a stable counting sort).
+    }
+
+    /// Puts each point's x and index at the next free place of its cell in `fill_x` and
+    /// `fill_i`, in index order (a stable counting sort). Reading x here, in index order,
+    /// spares the sort a gather of x by index.
+    fn fill(&mut self, xs: &[N]) {
+        self.fill_x.resize(xs.len(), N::ZERO);
+        self.fill_i.resize(xs.len(), 0);
         self.cursor.clear();
-        self.cursor.extend_from_slice(&self.start[..cells]);
-        for (i, &c) in self.cell_of.iter().enumerate() {
+        self.cursor.extend_from_slice(&self.start[..self.cells()]);
+        for (i, (&c, &x)) in self.cell_of.iter().zip(xs).enumerate() {
             let k = &mut self.cursor[c as usize];
-            self.order[*k as usize] = i as u32;
+            self.fill_x[*k as usize] = x;
+            self.fill_i[*k as usize] = i as u32;
             *k += 1;
         }
-        // Each cell by x, ties by index: a total order, so the result is deterministic (and
-        // the same whichever thread sorts which cells).
-        self.keyed.resize(xs.len(), (N::ZERO, 0));
-        self.keyed
-            .par_chunks_mut(CHUNK)
-            .zip(self.order.par_chunks(CHUNK))
-            .for_each(|(k, o)| {
-                for (k, &i) in k.iter_mut().zip(o) {
-                    *k = (xs[i as usize], i);
-                }
-            });
-        sort_cells(&mut self.keyed, &self.start, 0, cells);
-        self.order
-            .par_chunks_mut(CHUNK)
-            .zip(self.keyed.par_chunks(CHUNK))
-            .for_each(|(o, k)| {
-                for (o, &(_, i)) in o.iter_mut().zip(k) {
-                    *o = i;
-                }
-            });
     }
 
     /// Whether every point of the last build lay on the grid (none clamped): then points of
@@ -237,28 +240,70 @@ impl<N: Real> Grid<N> {
     }
 }
 
-/// Sorts the points of cells c0..c1 (`keyed` holds exactly their positions, each with its
-/// x) by x, ties by index; halves of many points go to rayon's two sides.
-fn sort_cells<N: Real>(keyed: &mut [(N, u32)], start: &[u32], c0: usize, c1: usize) {
-    if c1 - c0 > 1 && keyed.len() > 8192 {
+/// Writes the indices of the points of cells c0..c1 to `order` sorted by x, ties by index
+/// (`filled`, their x and indices as `fill` left them, and `order` span exactly their
+/// positions); halves of many points go to rayon's two sides.
+fn sort_cells<N: Real>(
+    filled: (&[N], &[u32]),
+    order: &mut [u32],
+    start: &[u32],
+    c0: usize,
+    c1: usize,
+) {
+    if c1 - c0 > 1 && order.len() > 8192 {
         let mid = (c0 + c1) / 2;
-        let (lo, hi) = keyed.split_at_mut((start[mid] - start[c0]) as usize);
+        let split = (start[mid] - start[c0]) as usize;
+        let ((xlo, xhi), (ilo, ihi)) = (filled.0.split_at(split), filled.1.split_at(split));
+        let (olo, ohi) = order.split_at_mut(split);
         rayon::join(
-            || sort_cells(lo, start, c0, mid),
-            || sort_cells(hi, start, mid, c1),
+            || sort_cells((xlo, ilo), olo, start, c0, mid),
+            || sort_cells((xhi, ihi), ohi, start, mid, c1),
         );
         return;
     }
     let base = start[c0] as usize;
+    let mut big = Vec::new();
     for c in c0..c1 {
-        let run = &mut keyed[start[c] as usize - base..start[c + 1] as usize - base];
-        if run.len() > 1 {
-            run.sort_unstable_by(|a, b| {
-                a.0.partial_cmp(&b.0)
-                    .unwrap_or(std::cmp::Ordering::Equal)
-                    .then(a.1.cmp(&b.1))
-            });
+        let (a, b) = (start[c] as usize - base, start[c + 1] as usize - base);
+        let (xs, is, out) = (&filled.0[a..b], &filled.1[a..b], &mut order[a..b]);
+        if xs.len() <= RANK_MAX {
+            sort_by_rank(xs, is, out);
+        } else {
+            sort_big(xs, is, out, &mut big);
         }
+    }
+}
+
+/// Up to this many points a cell is sorted by rank; a larger cell (a crowded one, or cells
+/// enlarged by `MAX_CELLS`) by the library's sort, since ranking costs the square.
+const RANK_MAX: usize = 32;
+
+/// Writes one cell's indices `is` (ascending, as the counting sort leaves them) to `out`
+/// sorted by their x `xs`, ties by index. Each point goes to its rank, the number of points
+/// before it: those earlier in `is` with x no greater, and those later with x less. For the
+/// dozen points of a cell these comparisons, without branches (and vectorised), cost less
+/// than a sort's, about every other of which a branch predictor misses on points in no
+/// order. The order is total, so the result is deterministic and the same whichever thread
+/// sorts which cells; x is never NaN (f64 saturates it to 0).
+fn sort_by_rank<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
+    for (k, (&x, &i)) in xs.iter().zip(is).enumerate() {
+        let earlier = xs[..k].iter().filter(|&&y| y <= x).count();
+        let later = xs[k + 1..].iter().filter(|&&y| y < x).count();
+        out[earlier + later] = i;
+    }
+}
+
+/// `sort_by_rank` for a large cell, by the library's sort on (x, index) pairs in `scratch`.
+fn sort_big<N: Real>(xs: &[N], is: &[u32], out: &mut [u32], scratch: &mut Vec<(N, u32)>) {
+    scratch.clear();
+    scratch.extend(xs.iter().copied().zip(is.iter().copied()));
+    scratch.sort_unstable_by(|a, b| {
+        a.0.partial_cmp(&b.0)
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.1.cmp(&b.1))
+    });
+    for (o, &(_, i)) in out.iter_mut().zip(scratch.iter()) {
+        *o = i;
     }
 }
 
@@ -267,6 +312,24 @@ mod tests {
     use super::*;
     use crate::num::I16F16;
     use crate::rng::Stream;
+
+    /// Asserts that every run of cells of a row of `g` is sorted by x, ties by index.
+    fn assert_rows_sorted(g: &Grid<I16F16>, xs: &[I16F16]) {
+        let order = g.order();
+        let mut seen = vec![false; xs.len()];
+        order.iter().for_each(|&i| seen[i as usize] = true);
+        assert!(seen.iter().all(|&s| s), "order is a permutation");
+        for row in 0..g.ny as usize {
+            let (a, b) = (
+                g.start[row * g.nx as usize] as usize,
+                g.start[(row + 1) * g.nx as usize] as usize,
+            );
+            for w in order[a..b].windows(2) {
+                let (p, q) = (w[0] as usize, w[1] as usize);
+                assert!(xs[p] < xs[q] || (xs[p] == xs[q] && p < q), "row {row}");
+            }
+        }
+    }
 
     /// Every run of cells of a row is sorted by x (ties by index): what the neighbour sums'
     /// cut of the runs relies on. Points off the grid are clamped and flagged.
@@ -285,19 +348,30 @@ mod tests {
         g.configure(N::ratio(3, 10), four, four);
         g.build(&xs, &ys);
         assert!(g.all_on_grid());
-        let order = g.order();
-        for row in 0..g.ny as usize {
-            let (a, b) = (
-                g.start[row * g.nx as usize] as usize,
-                g.start[(row + 1) * g.nx as usize] as usize,
-            );
-            for w in order[a..b].windows(2) {
-                let (p, q) = (w[0] as usize, w[1] as usize);
-                assert!(xs[p] < xs[q] || (xs[p] == xs[q] && p < q), "row {row}");
-            }
-        }
+        assert_rows_sorted(&g, &xs);
         xs[7] = N::from_int(-1);
         g.build(&xs, &ys);
         assert!(!g.all_on_grid());
+    }
+
+    /// Cells of a few points and cells of hundreds (past `RANK_MAX`: the library's sort) give
+    /// the same order, with many ties in x.
+    #[test]
+    fn small_and_large_cells_are_sorted_alike() {
+        type N = I16F16;
+        let mut rng = Stream::new(5, 1);
+        let four = N::from_int(4);
+        // x on a lattice of 1/8: ties within every cell.
+        let xs: Vec<N> = (0..3000)
+            .map(|_| rng.range(N::ZERO, four).mul_ratio(8, 1).floor_i64())
+            .map(|k| N::ratio(k, 8))
+            .collect();
+        let ys: Vec<N> = (0..3000).map(|_| rng.range(N::ZERO, four)).collect();
+        for range in [N::ratio(1, 10), N::from_int(2)] {
+            let mut g = Grid::<N>::new();
+            g.configure(range, four, four);
+            g.build(&xs, &ys);
+            assert_rows_sorted(&g, &xs);
+        }
     }
 }
