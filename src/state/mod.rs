@@ -127,14 +127,42 @@ pub fn hash_vec<N: Real, S: StateSink>(h: &mut S, v: &[N]) {
     }
 }
 
-/// Keeps the elements whose `keep` flag is set, in order (stable, so ids stay sorted).
+/// Keeps the elements whose `keep` flag is set, in order (stable, so ids stay sorted). The
+/// runs of kept elements move with one `copy_within` each: few die per step, so the runs are
+/// long, and the kept prefix does not move at all.
 pub(crate) fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
-    let mut w = 0;
-    for (r, &k) in keep.iter().enumerate() {
-        if k {
-            v[w] = v[r];
-            w += 1;
+    let n = keep.len();
+    let next = |from: usize, kept: bool| {
+        keep[from..]
+            .iter()
+            .position(|&k| k == kept)
+            .map_or(n, |p| from + p)
+    };
+    let (mut w, mut r) = (0, next(0, true));
+    while r < n {
+        let end = next(r, false);
+        if w != r {
+            v.copy_within(r..end, w);
         }
+        w += end - r;
+        r = next(end, true);
     }
     v.truncate(w);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::compact;
+
+    /// Runs of kept and dead elements anywhere (the ends included) keep the order of the kept.
+    #[test]
+    fn compact_keeps_the_kept_in_order() {
+        for mask in 0u32..(1 << 9) {
+            let keep: Vec<bool> = (0..9).map(|b| mask >> b & 1 == 1).collect();
+            let mut v: Vec<u32> = (0..9).collect();
+            compact(&mut v, &keep);
+            let want: Vec<u32> = (0..9).filter(|&i| keep[i as usize]).collect();
+            assert_eq!(v, want, "mask {mask:09b}");
+        }
+    }
 }
