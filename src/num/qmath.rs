@@ -85,10 +85,10 @@ fn round_shr_i64(v: i64, s: u32) -> i64 {
 
 /// exp(y) for y in Q62. Returns `None` when the result does not fit in Q62 with a margin
 /// (y > 60 ln 2). Error: below 2^-48 relative, plus the final rounding.
+#[inline]
 pub fn exp_q62(y: i128) -> Option<i128> {
-    let k = y.div_euclid(LN2_Q62);
-    let r = y - k * LN2_Q62; // in [0, ln 2)
-                             // Horner over 1/n!, n = 16 down to 0: truncation error r^17/17! < 2^-62.
+    let (k, r) = reduce_ln2(y); // r in [0, ln 2)
+                                // Horner over 1/n!, n = 16 down to 0: truncation error r^17/17! < 2^-62.
     let mut p = INV_FACT_Q62[16];
     let mut n = 16;
     while n > 0 {
@@ -107,6 +107,30 @@ pub fn exp_q62(y: i128) -> Option<i128> {
 
 /// round(2^62 / ln 2), for the range reduction by multiplication.
 const INV_LN2_Q62: i128 = 6_653_256_548_922_161_246;
+
+/// k = floor(y / ln 2) and r = y - k ln 2 in [0, ln 2), for y in Q62: `div_euclid`'s k and
+/// remainder, which are the only pair with r in that range. For |y| < 2^64 (every argument
+/// the formats' exp passes) k comes from a multiplication by 1/ln 2, off by at most one
+/// and corrected: the division by the constant was a call to `__divti3`, 5% of the
+/// instructions of a step in I32F32 once the pair loop stopped inlining exp.
+fn reduce_ln2(y: i128) -> (i128, i128) {
+    if y.unsigned_abs() >= 1 << 64 {
+        let k = y.div_euclid(LN2_Q62);
+        return (k, y - k * LN2_Q62);
+    }
+    // |y| INV_LN2_Q62 < 2^64 2^62.6 fits. INV_LN2_Q62 LN2_Q62 exceeds 2^124 by 3.6e-20 of
+    // it, which moves y INV_LN2_Q62 / 2^124 above y / LN2_Q62 by less than 3.6e-20 (k + 1)
+    // for y >= 0, while a y below a multiple of LN2_Q62 is at least 1 / LN2_Q62 (3.1e-19)
+    // below it: with k < 6 the floor never overshoots. For y < 0 it may fall one short.
+    let mut k = (y * INV_LN2_Q62) >> 124;
+    let mut r = y - k * LN2_Q62;
+    if r >= LN2_Q62 {
+        k += 1;
+        r -= LN2_Q62;
+    }
+    debug_assert!((0..LN2_Q62).contains(&r));
+    (k, r)
+}
 
 /// exp(-x) for x >= 0 in Q30, result in Q30: the fast path of the formats with at most 16
 /// fractional bits. x = m ln 2 + (ln 2 - r) with r in (0, ln 2], so exp(-x) = 2^-(m+1) e^r;
@@ -197,6 +221,46 @@ mod tests {
 
     fn q62(v: f64) -> i128 {
         (v * (Q62_ONE as f64)) as i128
+    }
+
+    /// The reduction by multiplication gives `div_euclid`'s quotient and remainder: around
+    /// every multiple of ln 2 in the fast range and past it (where a floor would be off), at
+    /// both ends of the fast range and past them, and at random.
+    #[test]
+    fn reduce_ln2_is_div_euclid() {
+        let want = |y: i128| (y.div_euclid(LN2_Q62), y.rem_euclid(LN2_Q62));
+        let mut ys: Vec<i128> = Vec::new();
+        for k in -70i128..70 {
+            for d in [-2i128, -1, 0, 1, 2] {
+                ys.push(k * LN2_Q62 + d);
+            }
+        }
+        let edge = 1i128 << 64;
+        for y in [
+            0,
+            1,
+            -1,
+            edge - 1,
+            1 - edge,
+            edge,
+            -edge,
+            edge + 1,
+            -edge - 1,
+            i128::MAX / 4,
+        ] {
+            ys.push(y);
+        }
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..100_000 {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let v = (s as i64 as i128) << (s >> 58) as u32 % 3;
+            ys.push(v);
+        }
+        for y in ys {
+            assert_eq!(reduce_ln2(y), want(y), "y = {y}");
+        }
     }
 
     #[test]
