@@ -222,6 +222,20 @@ fn resumed_runs_match_for_several_intervals() {
     }
 }
 
+/// `kaen run SCENE --out OUT --checkpoint-every K --quiet`, which must succeed.
+fn run_checkpointed(scene: &str, out: &str, k: u64) {
+    let every = k.to_string();
+    ok(&[
+        "run",
+        scene,
+        "--out",
+        out,
+        "--checkpoint-every",
+        &every,
+        "--quiet",
+    ]);
+}
+
 /// With frames: the PNGs and the GIF (made again from the frames before the checkpoint)
 /// are the same bytes; and `--steps` extends a finished run to what a longer run writes.
 #[test]
@@ -244,15 +258,7 @@ fn frames_and_gif_resume_and_steps_extend_a_run() {
     ]);
     let ck = d.join("ck");
     let ck_s = ck.to_str().unwrap();
-    ok(&[
-        "run",
-        s,
-        "--out",
-        ck_s,
-        "--checkpoint-every",
-        "25",
-        "--quiet",
-    ]);
+    run_checkpointed(s, ck_s, 25);
     // Resumed from 25 to the scene's 60 steps, then extended to 90 from the checkpoint at 50.
     ok(&["resume", ck_s, "--from", "25", "--quiet"]);
     ok(&["resume", ck_s, "--from", "50", "--steps", "90", "--quiet"]);
@@ -285,15 +291,7 @@ fn the_ridge_profile_survives_a_resume_after_the_last_frame() {
     let (straight, ck) = (d.join("straight"), d.join("ck"));
     ok(&["run", s, "--out", straight.to_str().unwrap(), "--quiet"]);
     let ck_s = ck.to_str().unwrap();
-    ok(&[
-        "run",
-        s,
-        "--out",
-        ck_s,
-        "--checkpoint-every",
-        "42",
-        "--quiet",
-    ]);
+    run_checkpointed(s, ck_s, 42);
     let plot = "plots/ridge_profile.png";
     let want = read(&straight.join(plot));
     assert!(!want.is_empty());
