@@ -255,7 +255,7 @@ mod tests {
             s = s
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
-            let v = (s as i64 as i128) << (s >> 58) as u32 % 3;
+            let v = (s as i64 as i128) << ((s >> 58) as u32 % 3);
             ys.push(v);
         }
         for y in ys {
