@@ -91,7 +91,7 @@ impl<N: Real> Grid<N> {
         let cells = self.cells();
         self.order.resize(xs.len(), 0);
         let filled = (&self.fill_x[..], &self.fill_i[..]);
-        sort_cells(filled, &mut self.order, &self.start, 0, cells);
+        sort_cells(xs, filled, &mut self.order, &self.start, (0, cells));
     }
 
     /// Sets each point's cell in `cell_of`; returns whether a point lay off the grid.
@@ -242,13 +242,14 @@ impl<N: Real> Grid<N> {
 
 /// Writes the indices of the points of cells c0..c1 to `order` sorted by x, ties by index
 /// (`filled`, their x and indices as `fill` left them, and `order` span exactly their
-/// positions); halves of many points go to rayon's two sides.
+/// positions; `xs` is every point's x by its index); halves of many points go to rayon's
+/// two sides.
 fn sort_cells<N: Real>(
+    xs: &[N],
     filled: (&[N], &[u32]),
     order: &mut [u32],
     start: &[u32],
-    c0: usize,
-    c1: usize,
+    (c0, c1): (usize, usize),
 ) {
     if c1 - c0 > 1 && order.len() > 8192 {
         let mid = (c0 + c1) / 2;
@@ -256,20 +257,19 @@ fn sort_cells<N: Real>(
         let ((xlo, xhi), (ilo, ihi)) = (filled.0.split_at(split), filled.1.split_at(split));
         let (olo, ohi) = order.split_at_mut(split);
         rayon::join(
-            || sort_cells((xlo, ilo), olo, start, c0, mid),
-            || sort_cells((xhi, ihi), ohi, start, mid, c1),
+            || sort_cells(xs, (xlo, ilo), olo, start, (c0, mid)),
+            || sort_cells(xs, (xhi, ihi), ohi, start, (mid, c1)),
         );
         return;
     }
     let base = start[c0] as usize;
-    let mut big = Vec::new();
     for c in c0..c1 {
         let (a, b) = (start[c] as usize - base, start[c + 1] as usize - base);
-        let (xs, is, out) = (&filled.0[a..b], &filled.1[a..b], &mut order[a..b]);
-        if xs.len() <= RANK_MAX {
-            sort_by_rank(xs, is, out);
+        let (cx, is, out) = (&filled.0[a..b], &filled.1[a..b], &mut order[a..b]);
+        if cx.len() <= RANK_MAX {
+            sort_by_rank(cx, is, out);
         } else {
-            sort_big(xs, is, out, &mut big);
+            sort_big(xs, is, out);
         }
     }
 }
@@ -293,18 +293,17 @@ fn sort_by_rank<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
     }
 }
 
-/// `sort_by_rank` for a large cell, by the library's sort on (x, index) pairs in `scratch`.
-fn sort_big<N: Real>(xs: &[N], is: &[u32], out: &mut [u32], scratch: &mut Vec<(N, u32)>) {
-    scratch.clear();
-    scratch.extend(xs.iter().copied().zip(is.iter().copied()));
-    scratch.sort_unstable_by(|a, b| {
-        a.0.partial_cmp(&b.0)
+/// `sort_by_rank` for a large cell: the library's sort of the indices in place, each keyed
+/// by its x read by index from `xs` (no scratch, so no allocation in the step; such cells
+/// are rare, so the reads by index cost little).
+fn sort_big<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
+    out.copy_from_slice(is);
+    out.sort_unstable_by(|&a, &b| {
+        xs[a as usize]
+            .partial_cmp(&xs[b as usize])
             .unwrap_or(std::cmp::Ordering::Equal)
-            .then(a.1.cmp(&b.1))
+            .then(a.cmp(&b))
     });
-    for (o, &(_, i)) in out.iter_mut().zip(scratch.iter()) {
-        *o = i;
-    }
 }
 
 #[cfg(test)]
