@@ -211,6 +211,27 @@ impl<N: Real> Grid<N> {
         self.start[end] as usize
     }
 
+    /// The row of cell `c`.
+    #[inline]
+    pub fn row_of(&self, c: usize) -> usize {
+        c / self.nx.max(1) as usize
+    }
+
+    /// The positions of the rows below, of and above `row` (empty where there is none). A
+    /// row's cells follow each other in x and each is sorted by x, so a whole row is sorted
+    /// by x: the tiles of the neighbour sums cut each row to a window in x.
+    pub fn row_block(&self, row: usize) -> [(usize, usize); 3] {
+        let run = |y: i64| {
+            if y < 0 || y >= self.ny {
+                return (0, 0);
+            }
+            let at = |y: i64| self.start[(y * self.nx) as usize] as usize;
+            (at(y), at(y + 1))
+        };
+        let r = row as i64;
+        [run(r - 1), run(r), run(r + 1)]
+    }
+
     /// The points in cell order: `order()[k]` is the index of the k-th point.
     pub fn order(&self) -> &[u32] {
         &self.order

@@ -9,7 +9,9 @@ mod common;
 use common::*;
 use kaen::num::vector::{Kernels, Path};
 use kaen::num::{sat, Numeric, Real, I16F16};
-use kaen::particle::interaction::{grid_sums, neighbour_sums, AllPairs, Sorted, Sums, Wanted};
+use kaen::particle::interaction::{
+    grid_sums, neighbour_sums, AllPairs, Layout, Sorted, Sums, Wanted,
+};
 use kaen::step::final_hash;
 
 /// The vector paths this CPU runs, printing those it does not.
@@ -53,10 +55,12 @@ fn vector_kernels_change_no_bit() {
 }
 
 /// The neighbour sums by the grid, with the kernels on and off, against all pairs: on a
-/// burning campfire, then with particles moved off the grid (clamped into the bottom row, where
-/// far pairs saturate s and the cut of the runs is off), with temperatures that saturate
-/// the heat sums, and with some at i32::MIN's raw bits (which turn the kernel's term checks
-/// back on). Sums and saturation counts must agree.
+/// burning campfire (where AVX-512 runs the tiles), then with particles moved off the grid
+/// (clamped into the bottom row, where far pairs saturate s and the cut of the runs is off),
+/// with temperatures that saturate the heat sums (off the grid, and on it: tiles whose sums
+/// saturate), and with some at i32::MIN's raw bits (which turn the kernel's term checks back
+/// on; off the grid, and on it, where the cut applies but the tiles do not). Sums and
+/// saturation counts must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
     let mut e = engine::<I16F16>(&experiment("campfire"));
@@ -68,11 +72,11 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         force: true,
     };
     let mut saturating_cases = 0;
-    for case in 0..4 {
+    for case in 0..6 {
         let mut ps = e.world.particles.clone();
         let n = ps.len();
         assert!(n > 500);
-        if case >= 1 {
+        if (1..=3).contains(&case) {
             // Off the grid below, and on its bottom row: the same cells, 25 units apart.
             for i in (0..n).step_by(37) {
                 ps.y[i] = I16F16::from_int(-25).add(I16F16::ratio(i as i64, 1000));
@@ -81,12 +85,12 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
                 ps.y[i] = I16F16::ratio(1, 100);
             }
         }
-        if case == 2 {
+        if case == 2 || case == 4 {
             for i in (0..n).step_by(3) {
                 ps.temp[i] = I16F16::MAX.mul_ratio(1, 2);
             }
         }
-        if case == 3 {
+        if case == 3 || case == 5 {
             for i in (0..n).step_by(5) {
                 ps.temp[i] = I16F16::MIN;
             }
@@ -109,6 +113,14 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
             let ((), n) =
                 sat::measure(|| grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got));
             let on = kernels.name();
+            // The tiles where they apply, the half blocks elsewhere (the same sums).
+            let tiles = (case == 0 || case == 4) && kernels.path() == Path::Avx512;
+            let layout = if tiles {
+                Layout::Tiles
+            } else {
+                Layout::HalfBlocks
+            };
+            assert_eq!(sorted.layout(), layout, "case {case}, kernels {on}");
             assert_eq!(got.heat, reference.heat, "case {case}, kernels {on}");
             assert_eq!(got.fx, reference.fx, "case {case}, kernels {on}");
             assert_eq!(got.fy, reference.fy, "case {case}, kernels {on}");
@@ -141,7 +153,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         }
     }
     assert!(
-        saturating_cases >= 2,
+        saturating_cases >= 3,
         "the off-grid and hot cases must saturate"
     );
 }

@@ -11,6 +11,7 @@ use crate::grid::Grid;
 use crate::num::vector::Kernels;
 use crate::num::{sat, Real};
 use crate::particle::interaction_avx512 as avx512;
+use crate::particle::interaction_tiles as tiles;
 use crate::particle::kernels::scaled_dist2;
 use crate::particle::ParticleP;
 use crate::state::Particles;
@@ -196,6 +197,19 @@ pub struct Sorted<N: Real> {
     total: Vec<[N::Acc; 3]>,
     /// Each particle's place in the cell order.
     rank: Vec<u32>,
+    layout: Layout,
+}
+
+/// How the last `grid_sums` went over the pairs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Layout {
+    /// Each pair once, from its earlier cell's half block, into both particles' sums.
+    #[default]
+    HalfBlocks,
+    /// Tiles of a row's particles in the vector lanes, each pair from both ends
+    /// (`interaction_tiles`): where vector kernels run, the cut applies and no term can
+    /// saturate.
+    Tiles,
 }
 
 impl<N: Real> Default for Sorted<N> {
@@ -213,7 +227,14 @@ impl<N: Real> Sorted<N> {
             windows: Vec::new(),
             total: Vec::new(),
             rank: Vec::new(),
+            layout: Layout::default(),
         }
+    }
+
+    /// How the last pass went over the pairs (the same sums either way; for tests and
+    /// benchmarks).
+    pub fn layout(&self) -> Layout {
+        self.layout
     }
 }
 
@@ -335,9 +356,21 @@ pub fn grid_sums<N: Real>(
         vector: vector_consts(kernels, k, want, xs, ys, ts),
         trim: trim_width(grid, k, want, xs, ys),
     };
-    let windows = sorted.windows[..chunks].par_iter_mut().enumerate();
-    sat::par_for_each(windows, |(c, w)| pass.chunk(c, w));
-    sorted.merge_windows(chunks);
+    let tiles = pass.vector.as_ref().filter(|v| v.tiles_apply());
+    sorted.layout = match (tiles, pass.trim) {
+        (Some(v), Some(w)) => {
+            sorted.total.resize(n, [N::ACC_ZERO; 3]);
+            let w = N::LANES.map_or(0, |l| l.one(&w)) as i64;
+            tiles::tile_sums(v, grid, w, &mut sorted.total);
+            Layout::Tiles
+        }
+        _ => {
+            let windows = sorted.windows[..chunks].par_iter_mut().enumerate();
+            sat::par_for_each(windows, |(c, w)| pass.chunk(c, w));
+            sorted.merge_windows(chunks);
+            Layout::HalfBlocks
+        }
+    };
     sorted.write_back(grid.order(), out);
 }
 

@@ -190,9 +190,53 @@ impl<'a> Consts<'a> {
     }
 }
 
+/// The candidates of one tile (see `interaction_tiles`): runs whose every candidate pairs
+/// with every particle of the tile, and the tile itself (from t0, len particles), whose
+/// lanes skip their own particle.
+pub struct Tile {
+    pub t0: usize,
+    pub len: usize,
+    pub runs: [(usize, usize); 4],
+}
+
+impl Consts<'_> {
+    /// Whether the tiles apply: the AVX-512 kernels, tables without negative entries (as
+    /// the paper's kernels are; a term's rounding then reads its sign off the other factor),
+    /// and no term of any pair can saturate (the scalar rules would count nothing), so they
+    /// need no checks and no hand-back.
+    /// (s cannot saturate either where the caller uses them: within three cells,
+    /// `interaction::trim_width`.) On AVX2 the tiles (of four) measured no faster than the
+    /// half blocks (4.38-4.83 s against 4.39-4.49 s, campfire_100k, 250 steps, one thread).
+    pub fn tiles_apply(&self) -> bool {
+        self.path == Path::Avx512 && self.terms_safe && self.nonnegative
+    }
+
+    /// Particles per tile: the kernel's lanes.
+    pub const TILE: usize = 8;
+
+    /// The directed sums (heat, fx, fy) of the tile's particles over its candidates, lane k
+    /// for particle t0 + k (lanes from `len` on are not sums).
+    pub fn tile(&self, t: &Tile) -> [[i64; 8]; 3] {
+        assert!(self.tiles_apply());
+        assert!(t.len >= 1 && t.len <= Self::TILE && t.t0 + t.len <= self.xs.len());
+        assert!(t
+            .runs
+            .iter()
+            .all(|&(lo, hi)| lo <= hi && hi <= self.xs.len()));
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `path` is AVX-512 (asserted), from a `Kernels`, which names only paths
+        // this CPU has; the asserts bound every access.
+        unsafe {
+            imp::tile(self, t)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("AVX-512 kernels on another architecture")
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod imp {
-    use super::{Consts, Win};
+    use super::{Consts, Tile, Win};
     use crate::num::lanes::{mul_i32, mul_u32, round_shr};
     use std::arch::x86_64::*;
 
@@ -333,6 +377,94 @@ mod imp {
             j += 8;
         }
         (done(mh, mx, my), None)
+    }
+
+    /// See [`Consts::tile`]: the tile's eight particles in the lanes, each candidate j
+    /// broadcast to all of them; the directed terms of (i, j) into lane i (the scalar rules'
+    /// offsets x_j - x_i, the same s, cells and roundings as `pairs`), no checks (see
+    /// `tiles_apply`).
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(super) fn tile(c: &Consts, t: &Tile) -> [[i64; 8]; 3] {
+        let lanes = ((1u32 << t.len) - 1) as u8;
+        // SAFETY: the lanes of `lanes` lie in t0..t0 + len (asserted by the caller).
+        let ld = |s: &[i32]| unsafe {
+            _mm512_cvtepi32_epi64(_mm256_maskz_loadu_epi32(lanes, s.as_ptr().add(t.t0)))
+        };
+        // Coordinates in both dwords of each lane: an offset taken in dwords (|d| < 2^31
+        // within the coordinate bound) is then in both dwords too, where the products read
+        // the low one and the sign tests the high one, and a candidate's coordinate is a
+        // broadcast from memory rather than a sign extension and a move across.
+        let both = |v: __m512i| {
+            _mm512_or_si512(
+                _mm512_slli_epi64::<32>(v),
+                _mm512_srli_epi64::<32>(_mm512_slli_epi64::<32>(v)),
+            )
+        };
+        let (xi, yi) = (both(ld(c.xs)), both(ld(c.ys)));
+        let f = _mm512_set1_epi64(c.frac as i64);
+        let hf = 1i64 << (c.frac - 1);
+        let half = _mm512_set1_epi64(hf);
+        let low = _mm512_set1_epi64((1 << c.frac) - 1);
+        let (k, k1) = (_mm512_set1_epi64(c.inv_d2), _mm512_set1_epi64(c.inv_d1_2));
+        let (shift, cap) = (_mm512_set1_epi64(c.shift as i64), _mm512_set1_epi64(c.cap));
+        let zero = _mm512_setzero_si512();
+        let one = _mm512_set1_epi64(1);
+        let half_of =
+            |d: __m512i| _mm512_mask_sub_epi64(half, _mm512_cmplt_epi64_mask(d, zero), half, one);
+        // round_shr with the product's sign read off t (the table entry g >= 0).
+        let round = |g: __m512i, t: __m512i, ht: __m512i| {
+            _mm512_srav_epi64(_mm512_add_epi64(mul_i32(g, t), ht), f)
+        };
+        let (mut mh, mut mx, mut my) = (zero, zero, zero);
+        // The terms of candidate j in the lanes of m.
+        let mut pair = |j: usize, m: __mmask8| {
+            let dx = _mm512_sub_epi32(_mm512_set1_epi32(c.xs[j]), xi);
+            let dy = _mm512_sub_epi32(_mm512_set1_epi32(c.ys[j]), yi);
+            let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
+            let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
+            let scaled = |k: __m512i| {
+                let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
+                let p = _mm512_add_epi64(mul_u32(nh, k), l);
+                _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
+            };
+            let gather = |t: &[i32], s: __m512i| {
+                let cell = _mm512_min_epi64(_mm512_srlv_epi64(s, shift), cap);
+                // SAFETY: a cell is min(s >> shift, cap) with s >= 0, and both tables hold
+                // cap + 1 entries (checked in `Consts::new`).
+                unsafe {
+                    _mm512_cvtepi32_epi64(_mm512_i64gather_epi32::<4>(cell, t.as_ptr().cast()))
+                }
+            };
+            let s = scaled(k);
+            if c.heat {
+                let tj = c.ts[j];
+                let ht = _mm512_set1_epi64(hf - (tj < 0) as i64);
+                let g = round(gather(c.bell, s), _mm512_set1_epi32(tj), ht);
+                mh = _mm512_mask_add_epi64(mh, m, mh, g);
+            }
+            if c.force {
+                let s1 = if c.same_range { s } else { scaled(k1) };
+                let fk = gather(c.force_t, s1);
+                mx = _mm512_mask_add_epi64(mx, m, mx, round(fk, dx, half_of(dx)));
+                my = _mm512_mask_add_epi64(my, m, my, round(fk, dy, half_of(dy)));
+            }
+        };
+        for &(lo, hi) in &t.runs {
+            for j in lo..hi {
+                pair(j, 0xff);
+            }
+        }
+        for j in t.t0..t.t0 + t.len {
+            pair(j, !(1u8 << (j - t.t0)));
+        }
+        let mut out = [[0i64; 8]; 3];
+        // SAFETY: eight i64 into each row.
+        unsafe {
+            for (o, v) in out.iter_mut().zip([mh, mx, my]) {
+                _mm512_storeu_si512(o.as_mut_ptr().cast(), v);
+            }
+        }
+        out
     }
 }
 

@@ -6,6 +6,7 @@ pub mod emission;
 pub mod interaction;
 mod interaction_avx512;
 mod interaction_lanes;
+mod interaction_tiles;
 pub mod kernel_table;
 pub mod kernels;
 pub mod motion;

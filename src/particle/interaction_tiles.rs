@@ -1,0 +1,104 @@
+//! The neighbour sums by tiles, where nothing can saturate: a few particles of one row of
+//! cells side by side in the vector lanes, every candidate of the rows below, of and above
+//! theirs within a cell's width of them in x broadcast to all the lanes, and each pair's
+//! directed terms (those of the scalar rules, `neighbour_sums`) added into the lane of its
+//! particle. Each pair is computed from both ends, twice the arithmetic of the half blocks
+//! (`interaction::grid_sums`), but a lane's sums are its particle's whole sums: no term goes
+//! to a second particle, so there are no windows to merge and no sums across lanes, and the
+//! per-particle work of the half blocks (a kernel call per run, cursors per particle, the
+//! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k: 0.83 of
+//! the half blocks' time on AVX-512 (benches/README.md).
+//!
+//! Which candidates: a row of cells is sorted by x (`Grid::row_block`), so the candidates
+//! of a tile within w (a cell's width) of its first and last particle in x are one run per
+//! row, found by cursors that only move right along the row. A candidate beyond w of a
+//! particle in x adds exact zeros (`interaction::trim_width`, whose condition the caller
+//! checks), so a tile's window may hold such candidates for some of its lanes; its span is
+//! kept within w, so every candidate lies within two cells of each particle in x and in y,
+//! where s cannot saturate (`trim_width` again). The sums are exact integers: the order of
+//! the terms changes no bit.
+
+use super::interaction_avx512::{Consts, Tile};
+use crate::grid::Grid;
+use crate::num::Real;
+use rayon::prelude::*;
+
+/// Positions per parallel task (as the half blocks' chunks).
+const CHUNK: usize = super::interaction::CHUNK;
+
+/// The raw sums (heat, fx, fy) of every position in cell order into `total`, which must
+/// hold one entry per position. `w` is the raw cell width of `trim_width`.
+pub(super) fn tile_sums<N: Real>(v: &Consts, grid: &Grid<N>, w: i64, total: &mut [[N::Acc; 3]]) {
+    let l = N::LANES.expect("vector kernels run only on formats with lanes");
+    total
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, out)| {
+            let a = c * CHUNK;
+            let mut p = a;
+            while p < a + out.len() {
+                // The tiles of one row, up to the chunk's end.
+                let row = grid.row_block(grid.row_of(grid.cell_at(p)));
+                let end = row[1].1.min(a + out.len());
+                let mut cursors = Cursors::new(row);
+                while p < end {
+                    let t = next_tile(v, &mut cursors, p, end, w);
+                    let sums = v.tile(&t);
+                    for (k, o) in out[p - a..p - a + t.len].iter_mut().enumerate() {
+                        *o = [0, 1, 2].map(|q| (l.acc_from_raw)(sums[q][k]));
+                    }
+                    p += t.len;
+                }
+            }
+        });
+}
+
+/// The tile from position p (at most the kernel's width, up to `end`, spanning at most w in
+/// x) and its candidates.
+fn next_tile(v: &Consts, cursors: &mut Cursors, p: usize, end: usize, w: i64) -> Tile {
+    let x = |j: usize| v.xs[j] as i64;
+    let mut len = 1;
+    while len < Consts::TILE && p + len < end && x(p + len) - x(p) <= w {
+        len += 1;
+    }
+    let [below, own, above] = cursors.window(v.xs, x(p) - w, x(p + len - 1) + w);
+    // The own row's window holds the tile: its pairs with the tile's own particles skip
+    // the particle itself (the kernel's last run).
+    Tile {
+        t0: p,
+        len,
+        runs: [below, above, (own.0, p), (p + len, own.1)],
+    }
+}
+
+/// Per row below, of and above the tiles': the window of positions whose x lies within
+/// [lo, hi], for bounds that only grow along a row.
+struct Cursors {
+    ends: [usize; 3],
+    lo: [usize; 3],
+    hi: [usize; 3],
+}
+
+impl Cursors {
+    fn new(rows: [(usize, usize); 3]) -> Self {
+        let starts = rows.map(|r| r.0);
+        Cursors {
+            ends: rows.map(|r| r.1),
+            lo: starts,
+            hi: starts,
+        }
+    }
+
+    fn window(&mut self, xs: &[i32], lo: i64, hi: i64) -> [(usize, usize); 3] {
+        for r in 0..3 {
+            while self.lo[r] < self.ends[r] && (xs[self.lo[r]] as i64) < lo {
+                self.lo[r] += 1;
+            }
+            self.hi[r] = self.hi[r].max(self.lo[r]);
+            while self.hi[r] < self.ends[r] && xs[self.hi[r]] as i64 <= hi {
+                self.hi[r] += 1;
+            }
+        }
+        [0, 1, 2].map(|r| (self.lo[r], self.hi[r]))
+    }
+}
