@@ -290,7 +290,9 @@ pub(crate) mod imp {
     ) -> (__m512i, __mmask8) {
         let lz = _mm512_lzcnt_epi64(d);
         let dn = _mm512_srli_epi64::<33>(shl_var(d, lz));
-        let idx = _mm512_and_si512(_mm512_srli_epi64::<25>(dn), _mm512_set1_epi64(31));
+        // The segment: dn >> 25 lies in [32, 64), and the permutes read only an index's low
+        // five bits, which are the segment's (no mask needed; the upper dword is 0).
+        let idx = _mm512_srli_epi64::<25>(dn);
         let t = _mm512_and_si512(dn, _mm512_set1_epi64((1 << 25) - 1));
         // The drop is only multiplied (its low dwords): no need to clear the others.
         let drop = _mm512_srli_epi64::<25>(mul_u32(lookup_low(seeds.drop, idx), t));
