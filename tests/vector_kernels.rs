@@ -59,8 +59,8 @@ fn vector_kernels_change_no_bit() {
 /// (clamped into the bottom row, where far pairs saturate s and the cut of the runs is off),
 /// with temperatures that saturate the heat sums (off the grid, and on it: tiles whose sums
 /// saturate), and with some at i32::MIN's raw bits (which turn the kernel's term checks back
-/// on; off the grid, and on it, where the cut applies but the tiles do not). Sums and
-/// saturation counts must agree.
+/// on; off the grid, and on it, where the cut applies but the tiles do not), and with
+/// negative temperatures. Sums and saturation counts must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
     let mut e = engine::<I16F16>(&experiment("campfire"));
@@ -72,7 +72,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         force: true,
     };
     let mut saturating_cases = 0;
-    for case in 0..6 {
+    for case in 0..7 {
         let mut ps = e.world.particles.clone();
         let n = ps.len();
         assert!(n > 500);
@@ -88,6 +88,12 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         if case == 2 || case == 4 {
             for i in (0..n).step_by(3) {
                 ps.temp[i] = I16F16::MAX.mul_ratio(1, 2);
+            }
+        }
+        if case == 6 {
+            // Negative temperatures (no term saturates): the tiles' signed rounding.
+            for i in (0..n).step_by(4) {
+                ps.temp[i] = ps.temp[i].neg().sub(I16F16::ratio(1, 3));
             }
         }
         if case == 3 || case == 5 {
@@ -114,7 +120,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
                 sat::measure(|| grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got));
             let on = kernels.name();
             // The tiles where they apply, the half blocks elsewhere (the same sums).
-            let tiles = (case == 0 || case == 4) && kernels.path() == Path::Avx512;
+            let tiles = [0, 4, 6].contains(&case) && kernels.path() == Path::Avx512;
             let layout = if tiles {
                 Layout::Tiles
             } else {

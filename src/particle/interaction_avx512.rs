@@ -36,6 +36,10 @@ pub struct Consts<'a> {
     pub(crate) terms_safe: bool,
     /// No table entry is negative: a term's sign is its other factor's.
     pub(crate) nonnegative: bool,
+    /// No temperature is negative: a heat term's rounding adds `half` whatever the pair.
+    pub(crate) temps_nonnegative: bool,
+    /// Both tables' zero cell holds 0 (as built): the tiles read no entry for it.
+    zero_cell: bool,
     pub(crate) bell: &'a [i32],
     pub(crate) force_t: &'a [i32],
     pub(crate) xs: &'a [i32],
@@ -132,6 +136,8 @@ impl<'a> Consts<'a> {
             cap: r.bell.len() as i64 - 1,
             terms_safe: heat_safe && force_safe,
             nonnegative: r.nonnegative,
+            temps_nonnegative: r.ts.iter().all(|&t| t >= 0),
+            zero_cell: r.bell.last() == Some(&0) && r.force_t.last() == Some(&0),
             bell: r.bell,
             force_t: r.force_t,
             xs: r.xs,
@@ -201,14 +207,15 @@ pub struct Tile {
 
 impl Consts<'_> {
     /// Whether the tiles apply: the AVX-512 kernels, tables without negative entries (as
-    /// the paper's kernels are; a term's rounding then reads its sign off the other factor),
+    /// the paper's kernels are; a term's rounding then reads its sign off the other factor)
+    /// and with 0 in their zero cell,
     /// and no term of any pair can saturate (the scalar rules would count nothing), so they
     /// need no checks and no hand-back.
     /// (s cannot saturate either where the caller uses them: within three cells,
     /// `interaction::trim_width`.) On AVX2 the tiles (of four) measured no faster than the
     /// half blocks (4.38-4.83 s against 4.39-4.49 s, campfire_100k, 250 steps, one thread).
     pub fn tiles_apply(&self) -> bool {
-        self.path == Path::Avx512 && self.terms_safe && self.nonnegative
+        self.path == Path::Avx512 && self.terms_safe && self.nonnegative && self.zero_cell
     }
 
     /// Particles per tile: the kernel's lanes.
@@ -227,7 +234,25 @@ impl Consts<'_> {
         // SAFETY: `path` is AVX-512 (asserted), from a `Kernels`, which names only paths
         // this CPU has; the asserts bound every access.
         unsafe {
-            imp::tile(self, t)
+            // One loop per combination of the pass's flags, so that none is tested per
+            // candidate.
+            macro_rules! forms {
+                ($($h:literal, $f:literal, $same:literal, $pos:literal);*) => {
+                    match (self.heat, self.force, self.same_range, self.temps_nonnegative) {
+                        $(($h, $f, $same, $pos) => imp::tile::<$h, $f, $same, $pos>(self, t),)*
+                    }
+                };
+            }
+            forms!(
+                true, true, true, true; true, true, true, false;
+                true, true, false, true; true, true, false, false;
+                true, false, true, true; true, false, true, false;
+                true, false, false, true; true, false, false, false;
+                false, true, true, true; false, true, true, false;
+                false, true, false, true; false, true, false, false;
+                false, false, true, true; false, false, true, false;
+                false, false, false, true; false, false, false, false
+            )
         }
         #[cfg(not(target_arch = "x86_64"))]
         unreachable!("AVX-512 kernels on another architecture")
@@ -383,8 +408,13 @@ mod imp {
     /// broadcast to all of them; the directed terms of (i, j) into lane i (the scalar rules'
     /// offsets x_j - x_i, the same s, cells and roundings as `pairs`), no checks (see
     /// `tiles_apply`).
+    /// `HEAT`, `FORCE`, `SAME`: the pass's `heat`, `force` and `same_range`; `POS`: its
+    /// `temps_nonnegative`.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
-    pub(super) fn tile(c: &Consts, t: &Tile) -> [[i64; 8]; 3] {
+    pub(super) fn tile<const HEAT: bool, const FORCE: bool, const SAME: bool, const POS: bool>(
+        c: &Consts,
+        t: &Tile,
+    ) -> [[i64; 8]; 3] {
         let lanes = ((1u32 << t.len) - 1) as u8;
         // SAFETY: the lanes of `lanes` lie in t0..t0 + len (asserted by the caller).
         let ld = |s: &[i32]| unsafe {
@@ -394,16 +424,10 @@ mod imp {
         // within the coordinate bound) is then in both dwords too, where the products read
         // the low one and the sign tests the high one, and a candidate's coordinate is a
         // broadcast from memory rather than a sign extension and a move across.
-        let both = |v: __m512i| {
-            _mm512_or_si512(
-                _mm512_slli_epi64::<32>(v),
-                _mm512_srli_epi64::<32>(_mm512_slli_epi64::<32>(v)),
-            )
-        };
+        let both = |v: __m512i| _mm512_shuffle_epi32::<0xa0>(v);
         let (xi, yi) = (both(ld(c.xs)), both(ld(c.ys)));
         let f = _mm512_set1_epi64(c.frac as i64);
-        let hf = 1i64 << (c.frac - 1);
-        let half = _mm512_set1_epi64(hf);
+        let half = _mm512_set1_epi64(1 << (c.frac - 1));
         let low = _mm512_set1_epi64((1 << c.frac) - 1);
         let (k, k1) = (_mm512_set1_epi64(c.inv_d2), _mm512_set1_epi64(c.inv_d1_2));
         let (shift, cap) = (_mm512_set1_epi64(c.shift as i64), _mm512_set1_epi64(c.cap));
@@ -416,10 +440,13 @@ mod imp {
             _mm512_srav_epi64(_mm512_add_epi64(mul_i32(g, t), ht), f)
         };
         let (mut mh, mut mx, mut my) = (zero, zero, zero);
+        // A candidate's value in every dword. SAFETY: the caller asserted every run and the
+        // tile within the positions, which all three columns hold (checked in `new`).
+        let at = |col: &[i32], j: usize| unsafe { _mm512_set1_epi32(*col.get_unchecked(j)) };
         // The terms of candidate j in the lanes of m.
         let mut pair = |j: usize, m: __mmask8| {
-            let dx = _mm512_sub_epi32(_mm512_set1_epi32(c.xs[j]), xi);
-            let dy = _mm512_sub_epi32(_mm512_set1_epi32(c.ys[j]), yi);
+            let dx = _mm512_sub_epi32(at(c.xs, j), xi);
+            let dy = _mm512_sub_epi32(at(c.ys, j), yi);
             let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
             let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
             let scaled = |k: __m512i| {
@@ -428,22 +455,30 @@ mod imp {
                 _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
             };
             let gather = |t: &[i32], s: __m512i| {
-                let cell = _mm512_min_epi64(_mm512_srlv_epi64(s, shift), cap);
-                // SAFETY: a cell is min(s >> shift, cap) with s >= 0, and both tables hold
-                // cap + 1 entries (checked in `Consts::new`).
+                let cell = _mm512_srlv_epi64(s, shift);
+                let live = _mm512_cmplt_epi64_mask(cell, cap);
+                // SAFETY: only the lanes below the zero cell `cap` are read, and both tables
+                // hold cap + 1 entries (checked in `Consts::new`); the others are 0, the
+                // zero cell's entry.
                 unsafe {
-                    _mm512_cvtepi32_epi64(_mm512_i64gather_epi32::<4>(cell, t.as_ptr().cast()))
+                    _mm512_cvtepi32_epi64(_mm512_mask_i64gather_epi32::<4>(
+                        _mm256_setzero_si256(),
+                        live,
+                        cell,
+                        t.as_ptr().cast(),
+                    ))
                 }
             };
             let s = scaled(k);
-            if c.heat {
-                let tj = c.ts[j];
-                let ht = _mm512_set1_epi64(hf - (tj < 0) as i64);
-                let g = round(gather(c.bell, s), _mm512_set1_epi32(tj), ht);
+            if HEAT {
+                let tj = at(c.ts, j);
+                // half - [t_j < 0] (t_j fills both dwords, so its lane's sign is its own).
+                let ht = if POS { half } else { half_of(tj) };
+                let g = round(gather(c.bell, s), tj, ht);
                 mh = _mm512_mask_add_epi64(mh, m, mh, g);
             }
-            if c.force {
-                let s1 = if c.same_range { s } else { scaled(k1) };
+            if FORCE {
+                let s1 = if SAME { s } else { scaled(k1) };
                 let fk = gather(c.force_t, s1);
                 mx = _mm512_mask_add_epi64(mx, m, mx, round(fk, dx, half_of(dx)));
                 my = _mm512_mask_add_epi64(my, m, my, round(fk, dy, half_of(dy)));
