@@ -55,7 +55,7 @@ fn vector_kernels_change_no_bit() {
 }
 
 /// The neighbour sums by the grid, with the kernels on and off, against all pairs: on a
-/// burning campfire (where AVX-512 runs the tiles), then with particles moved off the grid
+/// burning campfire (where AVX-512 and AVX2 run the tiles), then with particles moved off the grid
 /// (clamped into the bottom row, where far pairs saturate s and the cut of the runs is off),
 /// with temperatures that saturate the heat sums (off the grid, and on it: tiles whose sums
 /// saturate), and with some at i32::MIN's raw bits (which turn the kernel's term checks back
@@ -120,7 +120,8 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
                 sat::measure(|| grid_sums(&ps, &grid, &p.p, want, kernels, &mut sorted, &mut got));
             let on = kernels.name();
             // The tiles where they apply, the half blocks elsewhere (the same sums).
-            let tiles = [0, 4, 6].contains(&case) && kernels.path() == Path::Avx512;
+            let tiled = matches!(kernels.path(), Path::Avx512 | Path::Avx2);
+            let tiles = [0, 4, 6].contains(&case) && tiled;
             let layout = if tiles {
                 Layout::Tiles
             } else {

@@ -206,7 +206,8 @@ pub struct Tile {
 }
 
 impl Consts<'_> {
-    /// Whether the tiles apply: the AVX-512 kernels, tables without negative entries (as
+    /// Whether the tiles apply: the AVX-512 or AVX2 kernels (NEON's speed with them is
+    /// unmeasured: it keeps the half blocks), tables without negative entries (as
     /// the paper's kernels are; a term's rounding then reads its sign off the other factor)
     /// and with 0 in their zero cell,
     /// and no term of any pair can saturate (the scalar rules would count nothing), so they
@@ -215,47 +216,73 @@ impl Consts<'_> {
     /// `interaction::trim_width`.) On AVX2 the tiles (of four) measured no faster than the
     /// half blocks (4.38-4.83 s against 4.39-4.49 s, campfire_100k, 250 steps, one thread).
     pub fn tiles_apply(&self) -> bool {
-        self.path == Path::Avx512 && self.terms_safe && self.nonnegative && self.zero_cell
+        matches!(self.path, Path::Avx512 | Path::Avx2)
+            && self.terms_safe
+            && self.nonnegative
+            && self.zero_cell
     }
 
-    /// Particles per tile: the kernel's lanes.
-    pub const TILE: usize = 8;
+    /// Particles per tile: the kernel's lanes (eight on AVX-512, four on AVX2).
+    pub fn tile_width(&self) -> usize {
+        if self.path == Path::Avx2 {
+            4
+        } else {
+            8
+        }
+    }
 
     /// The directed sums (heat, fx, fy) of the tile's particles over its candidates, lane k
     /// for particle t0 + k (lanes from `len` on are not sums).
     pub fn tile(&self, t: &Tile) -> [[i64; 8]; 3] {
         assert!(self.tiles_apply());
-        assert!(t.len >= 1 && t.len <= Self::TILE && t.t0 + t.len <= self.xs.len());
+        assert!(t.len >= 1 && t.len <= self.tile_width() && t.t0 + t.len <= self.xs.len());
         assert!(t
             .runs
             .iter()
             .all(|&(lo, hi)| lo <= hi && hi <= self.xs.len()));
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `path` is AVX-512 (asserted), from a `Kernels`, which names only paths
-        // this CPU has; the asserts bound every access.
-        unsafe {
-            // One loop per combination of the pass's flags, so that none is tested per
-            // candidate.
-            macro_rules! forms {
-                ($($h:literal, $f:literal, $same:literal, $pos:literal);*) => {
-                    match (self.heat, self.force, self.same_range, self.temps_nonnegative) {
-                        $(($h, $f, $same, $pos) => imp::tile::<$h, $f, $same, $pos>(self, t),)*
-                    }
-                };
-            }
-            forms!(
-                true, true, true, true; true, true, true, false;
-                true, true, false, true; true, true, false, false;
-                true, false, true, true; true, false, true, false;
-                true, false, false, true; true, false, false, false;
-                false, true, true, true; false, true, true, false;
-                false, true, false, true; false, true, false, false;
-                false, false, true, true; false, false, true, false;
-                false, false, false, true; false, false, false, false
-            )
+        // One loop per combination of the pass's flags, so that none is tested per
+        // candidate.
+        macro_rules! forms {
+            ($k:ident, $($a:expr),*) => {
+                match (self.heat, self.force, self.same_range, self.temps_nonnegative) {
+                    (true, true, true, true) => $k::<true, true, true, true>($($a),*),
+                    (true, true, true, false) => $k::<true, true, true, false>($($a),*),
+                    (true, true, false, true) => $k::<true, true, false, true>($($a),*),
+                    (true, true, false, false) => $k::<true, true, false, false>($($a),*),
+                    (true, false, true, true) => $k::<true, false, true, true>($($a),*),
+                    (true, false, true, false) => $k::<true, false, true, false>($($a),*),
+                    (true, false, false, true) => $k::<true, false, false, true>($($a),*),
+                    (true, false, false, false) => $k::<true, false, false, false>($($a),*),
+                    (false, true, true, true) => $k::<false, true, true, true>($($a),*),
+                    (false, true, true, false) => $k::<false, true, true, false>($($a),*),
+                    (false, true, false, true) => $k::<false, true, false, true>($($a),*),
+                    (false, true, false, false) => $k::<false, true, false, false>($($a),*),
+                    (false, false, true, true) => $k::<false, false, true, true>($($a),*),
+                    (false, false, true, false) => $k::<false, false, true, false>($($a),*),
+                    (false, false, false, true) => $k::<false, false, false, true>($($a),*),
+                    (false, false, false, false) => $k::<false, false, false, false>($($a),*),
+                }
+            };
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        unreachable!("AVX-512 kernels on another architecture")
+        match self.path {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `path` comes from a `Kernels`, which names only paths this CPU has;
+            // the asserts bound every access.
+            Path::Avx512 => unsafe {
+                use imp::tile;
+                forms!(tile, self, t)
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the token exists only where the CPU has AVX2; the asserts as above.
+            Path::Avx2 => match Avx2::new() {
+                Some(s) => unsafe {
+                    use lanes::avx2::tile;
+                    forms!(tile, s, self, t)
+                },
+                None => unreachable!("AVX2 kernels chosen on a CPU without AVX2"),
+            },
+            _ => unreachable!("tiles on {}", self.path.name()),
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! terms added to i's sums and j's window entries) and the same hand-back of a group of
 //! eight with a saturating lane. See `interaction_avx512` for each rule's reasons.
 
-use super::interaction_avx512::{Consts, Win};
+use super::interaction_avx512::{Consts, Tile, Win};
 use crate::field::BIAS;
 use crate::num::simd::L8;
 
@@ -157,10 +157,141 @@ fn pairs_f<S: L8, const CHECK: bool, const UNSIGNED: bool, const F: i32>(
     (done!(), None)
 }
 
+/// `interaction_avx512::imp::tile` on lanes: the tile's N particles in the lanes, each
+/// candidate broadcast, the directed terms into the particles' lanes, no checks (see
+/// `Consts::tiles_apply`); the flags are the pass's, as there.
+#[inline(always)]
+pub(crate) fn tile<
+    S: L8,
+    const HEAT: bool,
+    const FORCE: bool,
+    const SAME: bool,
+    const POS: bool,
+>(
+    s: S,
+    c: &Consts,
+    t: &Tile,
+) -> [[i64; 8]; 3] {
+    match c.frac {
+        16 => tile_f::<S, HEAT, FORCE, SAME, POS, 16>(s, c, t),
+        8 => tile_f::<S, HEAT, FORCE, SAME, POS, 8>(s, c, t),
+        _ => unreachable!("vector kernels for F = {}", c.frac),
+    }
+}
+
+/// `tile` for F fractional bits.
+#[inline(always)]
+fn tile_f<
+    S: L8,
+    const HEAT: bool,
+    const FORCE: bool,
+    const SAME: bool,
+    const POS: bool,
+    const F: i32,
+>(
+    s: S,
+    c: &Consts,
+    t: &Tile,
+) -> [[i64; 8]; 3] {
+    let bits = ((1u32 << t.len) - 1) as u8;
+    // SAFETY: the lanes of `bits` lie in t0..t0 + len (asserted by the caller).
+    let (xi, yi) = unsafe {
+        (
+            s.load_i32_masked(c.xs, t.t0, bits),
+            s.load_i32_masked(c.ys, t.t0, bits),
+        )
+    };
+    let half = s.splat(1 << (F - 1));
+    let half_biased = s.splat((1 << (F - 1)) + BIAS);
+    let lift = s.splat(BIAS >> F);
+    let low = s.splat((1 << F) - 1);
+    let (k, k1) = (s.splat(c.inv_d2), s.splat(c.inv_d1_2));
+    let (shift, cap) = (s.splat(c.shift as i64), s.splat(c.cap));
+    let zero = s.splat(0);
+    let (mut mh, mut mx, mut my) = (zero, zero, zero);
+    // Macros, not closures (see `pairs_f`).
+    macro_rules! half_of {
+        ($d:expr) => {
+            s.add(half_biased, s.sign($d))
+        };
+    }
+    macro_rules! scaled {
+        ($nh:expr, $nl:expr, $k:expr) => {{
+            let l = s.srli::<F>(s.add(s.mul_u32($nl, $k), half));
+            s.srli::<F>(s.add(s.add(s.mul_u32($nh, $k), l), half))
+        }};
+    }
+    macro_rules! gather {
+        ($t:expr, $v:expr) => {
+            // SAFETY: a cell is min(s >> shift, cap) with s >= 0 (a logical shift), and
+            // both tables hold cap + 1 entries (checked in `Consts::new`).
+            unsafe { s.gather($t, s.min(s.srl($v, shift), cap)) }
+        };
+    }
+    // round_shr with the product's sign read off the other factor (the entry is >= 0).
+    macro_rules! round {
+        ($g:expr, $t:expr, $ht:expr) => {
+            s.sub(s.srli::<F>(s.add(s.mul_i32($g, $t), $ht)), lift)
+        };
+    }
+    // SAFETY: the caller asserted every run and the tile within the positions, which all
+    // three columns hold (checked in `Consts::new`).
+    macro_rules! at {
+        ($col:expr, $j:expr) => {
+            unsafe { *$col.get_unchecked($j) as i64 }
+        };
+    }
+    // A term kept in every lane, or in those of a mask.
+    macro_rules! keep {
+        (all, $v:expr) => {
+            $v
+        };
+        ($m:ident, $v:expr) => {
+            s.keep($m, $v)
+        };
+    }
+    // The terms of candidate j, kept in the lanes of `$keep` (`all` or a mask).
+    macro_rules! pair {
+        ($j:expr, $keep:ident) => {{
+            let j = $j;
+            let dx = s.sub(s.splat(at!(c.xs, j)), xi);
+            let dy = s.sub(s.splat(at!(c.ys, j)), yi);
+            let n2 = s.add(s.mul_i32(dx, dx), s.mul_i32(dy, dy));
+            let (nh, nl) = (s.srli::<F>(n2), s.and(n2, low));
+            let sv = scaled!(nh, nl, k);
+            if HEAT {
+                let tj = s.splat(at!(c.ts, j));
+                let ht = if POS { half_biased } else { half_of!(tj) };
+                mh = s.add(mh, keep!($keep, round!(gather!(c.bell, sv), tj, ht)));
+            }
+            if FORCE {
+                let s1 = if SAME { sv } else { scaled!(nh, nl, k1) };
+                let fk = gather!(c.force_t, s1);
+                mx = s.add(mx, keep!($keep, round!(fk, dx, half_of!(dx))));
+                my = s.add(my, keep!($keep, round!(fk, dy, half_of!(dy))));
+            }
+        }};
+    }
+    for &(lo, hi) in &t.runs {
+        for j in lo..hi {
+            pair!(j, all);
+        }
+    }
+    for j in t.t0..t.t0 + t.len {
+        let m = s.mask(!(1u8 << (j - t.t0)));
+        pair!(j, m);
+    }
+    let mut out = [[0i64; 8]; 3];
+    for (o, v) in out.iter_mut().zip([mh, mx, my]) {
+        s.store(v, o);
+    }
+    out
+}
+
 /// The entry points per instruction set (their features enabled, see `rankine_lanes`).
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
-    use super::{Consts, Win};
+    use super::{Consts, Tile, Win};
     use crate::num::simd::Avx2;
 
     #[target_feature(enable = "avx2")]
@@ -173,6 +304,15 @@ pub(crate) mod avx2 {
         win: &mut Win,
     ) -> ([i64; 3], Option<usize>) {
         super::pairs::<Avx2, CHECK, UNSIGNED>(s, c, i, lo, hi, win)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn tile<const HEAT: bool, const FORCE: bool, const SAME: bool, const POS: bool>(
+        s: Avx2,
+        c: &Consts,
+        t: &Tile,
+    ) -> [[i64; 8]; 3] {
+        super::tile::<Avx2, HEAT, FORCE, SAME, POS>(s, c, t)
     }
 }
 

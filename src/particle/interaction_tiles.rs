@@ -1,13 +1,14 @@
-//! The neighbour sums by tiles, where nothing can saturate: a few particles of one row of
-//! cells side by side in the vector lanes, every candidate of the rows below, of and above
+//! The neighbour sums by tiles, on AVX-512 (eight lanes) and AVX2 (four), where nothing can
+//! saturate: a few particles of one row of cells side by side in the vector lanes, every candidate of the rows below, of and above
 //! theirs within a cell's width of them in x broadcast to all the lanes, and each pair's
 //! directed terms (those of the scalar rules, `neighbour_sums`) added into the lane of its
 //! particle. Each pair is computed from both ends, twice the arithmetic of the half blocks
 //! (`interaction::grid_sums`), but a lane's sums are its particle's whole sums: no term goes
 //! to a second particle, so there are no windows to merge and no sums across lanes, and the
 //! per-particle work of the half blocks (a kernel call per run, cursors per particle, the
-//! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k: 0.83 of
-//! the half blocks' time on AVX-512 (benches/README.md).
+//! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k (one
+//! thread): about 0.75 of the half blocks' time on AVX-512 and 0.9 on AVX2
+//! (benches/README.md).
 //!
 //! Which candidates: a row of cells is sorted by x (`Grid::row_block`), so the candidates
 //! of a tile within w (a cell's width) of its first and last particle in x are one run per
@@ -58,7 +59,7 @@ pub(super) fn tile_sums<N: Real>(v: &Consts, grid: &Grid<N>, w: i64, total: &mut
 fn next_tile(v: &Consts, cursors: &mut Cursors, p: usize, end: usize, w: i64) -> Tile {
     let x = |j: usize| v.xs[j] as i64;
     let mut len = 1;
-    while len < Consts::TILE && p + len < end && x(p + len) - x(p) <= w {
+    while len < v.tile_width() && p + len < end && x(p + len) - x(p) <= w {
         len += 1;
     }
     let [below, own, above] = cursors.window(v.xs, x(p) - w, x(p + len - 1) + w);
