@@ -36,7 +36,9 @@ pub struct Consts<'a> {
     pub(crate) terms_safe: bool,
     /// No table entry is negative: a term's sign is its other factor's.
     pub(crate) nonnegative: bool,
-    /// No temperature is negative: a heat term's rounding adds `half` whatever the pair.
+    /// No temperature is negative: a heat term's rounding adds `half` whatever the pair
+    /// (read by the tiles, which only x86-64 runs).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(crate) temps_nonnegative: bool,
     /// Both tables' zero cell holds 0 (as built): the tiles read no entry for it.
     zero_cell: bool,
@@ -240,49 +242,54 @@ impl Consts<'_> {
             .runs
             .iter()
             .all(|&(lo, hi)| lo <= hi && hi <= self.xs.len()));
-        // One loop per combination of the pass's flags, so that none is tested per
-        // candidate.
-        macro_rules! forms {
-            ($k:ident, $($a:expr),*) => {
-                match (self.heat, self.force, self.same_range, self.temps_nonnegative) {
-                    (true, true, true, true) => $k::<true, true, true, true>($($a),*),
-                    (true, true, true, false) => $k::<true, true, true, false>($($a),*),
-                    (true, true, false, true) => $k::<true, true, false, true>($($a),*),
-                    (true, true, false, false) => $k::<true, true, false, false>($($a),*),
-                    (true, false, true, true) => $k::<true, false, true, true>($($a),*),
-                    (true, false, true, false) => $k::<true, false, true, false>($($a),*),
-                    (true, false, false, true) => $k::<true, false, false, true>($($a),*),
-                    (true, false, false, false) => $k::<true, false, false, false>($($a),*),
-                    (false, true, true, true) => $k::<false, true, true, true>($($a),*),
-                    (false, true, true, false) => $k::<false, true, true, false>($($a),*),
-                    (false, true, false, true) => $k::<false, true, false, true>($($a),*),
-                    (false, true, false, false) => $k::<false, true, false, false>($($a),*),
-                    (false, false, true, true) => $k::<false, false, true, true>($($a),*),
-                    (false, false, true, false) => $k::<false, false, true, false>($($a),*),
-                    (false, false, false, true) => $k::<false, false, false, true>($($a),*),
-                    (false, false, false, false) => $k::<false, false, false, false>($($a),*),
-                }
-            };
-        }
-        match self.path {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `path` comes from a `Kernels`, which names only paths this CPU has;
-            // the asserts bound every access.
-            Path::Avx512 => unsafe {
-                use imp::tile;
-                forms!(tile, self, t)
-            },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: the token exists only where the CPU has AVX2; the asserts as above.
-            Path::Avx2 => match Avx2::new() {
-                Some(s) => unsafe {
-                    use lanes::avx2::tile;
-                    forms!(tile, s, self, t)
+        #[cfg(target_arch = "x86_64")]
+        {
+            // One loop per combination of the pass's flags, so that none is tested per
+            // candidate.
+            macro_rules! forms {
+                ($k:ident, $($a:expr),*) => {
+                    match (self.heat, self.force, self.same_range, self.temps_nonnegative) {
+                        (true, true, true, true) => $k::<true, true, true, true>($($a),*),
+                        (true, true, true, false) => $k::<true, true, true, false>($($a),*),
+                        (true, true, false, true) => $k::<true, true, false, true>($($a),*),
+                        (true, true, false, false) => $k::<true, true, false, false>($($a),*),
+                        (true, false, true, true) => $k::<true, false, true, true>($($a),*),
+                        (true, false, true, false) => $k::<true, false, true, false>($($a),*),
+                        (true, false, false, true) => $k::<true, false, false, true>($($a),*),
+                        (true, false, false, false) => $k::<true, false, false, false>($($a),*),
+                        (false, true, true, true) => $k::<false, true, true, true>($($a),*),
+                        (false, true, true, false) => $k::<false, true, true, false>($($a),*),
+                        (false, true, false, true) => $k::<false, true, false, true>($($a),*),
+                        (false, true, false, false) => $k::<false, true, false, false>($($a),*),
+                        (false, false, true, true) => $k::<false, false, true, true>($($a),*),
+                        (false, false, true, false) => $k::<false, false, true, false>($($a),*),
+                        (false, false, false, true) => $k::<false, false, false, true>($($a),*),
+                        (false, false, false, false) => $k::<false, false, false, false>($($a),*),
+                    }
+                };
+            }
+            match self.path {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `path` comes from a `Kernels`, which names only paths this CPU has;
+                // the asserts bound every access.
+                Path::Avx512 => unsafe {
+                    use imp::tile;
+                    forms!(tile, self, t)
                 },
-                None => unreachable!("AVX2 kernels chosen on a CPU without AVX2"),
-            },
-            _ => unreachable!("tiles on {}", self.path.name()),
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: the token exists only where the CPU has AVX2; the asserts as above.
+                Path::Avx2 => match Avx2::new() {
+                    Some(s) => unsafe {
+                        use lanes::avx2::tile;
+                        forms!(tile, s, self, t)
+                    },
+                    None => unreachable!("AVX2 kernels chosen on a CPU without AVX2"),
+                },
+                _ => unreachable!("tiles on {}", self.path.name()),
+            }
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("tiles on {}", self.path.name())
     }
 }
 

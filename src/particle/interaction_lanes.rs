@@ -4,7 +4,9 @@
 //! terms added to i's sums and j's window entries) and the same hand-back of a group of
 //! eight with a saturating lane. See `interaction_avx512` for each rule's reasons.
 
-use super::interaction_avx512::{Consts, Tile, Win};
+#[cfg(target_arch = "x86_64")]
+use super::interaction_avx512::Tile;
+use super::interaction_avx512::{Consts, Win};
 use crate::field::BIAS;
 use crate::num::simd::L8;
 
@@ -159,7 +161,9 @@ fn pairs_f<S: L8, const CHECK: bool, const UNSIGNED: bool, const F: i32>(
 
 /// `interaction_avx512::imp::tile` on lanes: the tile's N particles in the lanes, each
 /// candidate broadcast, the directed terms into the particles' lanes, no checks (see
-/// `Consts::tiles_apply`); the flags are the pass's, as there.
+/// `Consts::tiles_apply`); the flags are the pass's, as there. Only AVX2 runs it (NEON
+/// keeps the half blocks until its speed with tiles is measured).
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(crate) fn tile<
     S: L8,
@@ -180,6 +184,7 @@ pub(crate) fn tile<
 }
 
 /// `tile` for F fractional bits.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn tile_f<
     S: L8,
@@ -201,6 +206,12 @@ fn tile_f<
             s.load_i32_masked(c.ys, t.t0, bits),
         )
     };
+    // Coordinates in both dwords of each lane, and so the candidates' too (a 32-bit
+    // broadcast): a 64-bit difference then holds the i32 offset in its low dword (which
+    // the products read), and its high dword has the offset's sign (the borrow from the
+    // low dword only moves it towards -1 for a negative offset and to no less than 0 for a
+    // positive one), which the sign tests read.
+    let (xi, yi) = (both_dwords(s, xi), both_dwords(s, yi));
     let half = s.splat(1 << (F - 1));
     let half_biased = s.splat((1 << (F - 1)) + BIAS);
     let lift = s.splat(BIAS >> F);
@@ -238,7 +249,7 @@ fn tile_f<
     // three columns hold (checked in `Consts::new`).
     macro_rules! at {
         ($col:expr, $j:expr) => {
-            unsafe { *$col.get_unchecked($j) as i64 }
+            unsafe { *$col.get_unchecked($j) }
         };
     }
     // A term kept in every lane, or in those of a mask.
@@ -254,13 +265,13 @@ fn tile_f<
     macro_rules! pair {
         ($j:expr, $keep:ident) => {{
             let j = $j;
-            let dx = s.sub(s.splat(at!(c.xs, j)), xi);
-            let dy = s.sub(s.splat(at!(c.ys, j)), yi);
+            let dx = s.sub(s.splat_dwords(at!(c.xs, j)), xi);
+            let dy = s.sub(s.splat_dwords(at!(c.ys, j)), yi);
             let n2 = s.add(s.mul_i32(dx, dx), s.mul_i32(dy, dy));
             let (nh, nl) = (s.srli::<F>(n2), s.and(n2, low));
             let sv = scaled!(nh, nl, k);
             if HEAT {
-                let tj = s.splat(at!(c.ts, j));
+                let tj = s.splat_dwords(at!(c.ts, j));
                 let ht = if POS { half_biased } else { half_of!(tj) };
                 mh = s.add(mh, keep!($keep, round!(gather!(c.bell, sv), tj, ht)));
             }
@@ -286,6 +297,13 @@ fn tile_f<
         s.store(v, o);
     }
     out
+}
+
+/// Each lane's low dword (a sign-extended i32) in both its dwords.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn both_dwords<S: L8>(s: S, v: S::V) -> S::V {
+    s.add(s.sll(v, s.splat(32)), s.and(v, s.splat(u32::MAX as i64)))
 }
 
 /// The entry points per instruction set (their features enabled, see `rankine_lanes`).

@@ -156,6 +156,10 @@ unsafe impl L8 for Avx2 {
         avx2!(_mm256_set1_epi64x(v))
     }
     #[inline(always)]
+    fn splat_dwords(self, v: i32) -> R {
+        avx2!(_mm256_set1_epi32(v))
+    }
+    #[inline(always)]
     fn load(self, a: &[i64]) -> R {
         assert!(a.len() >= 4);
         avx2!(_mm256_loadu_si256(a.as_ptr().cast()))

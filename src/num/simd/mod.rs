@@ -50,6 +50,11 @@ pub unsafe trait L8: Copy {
 
     /// Every lane `v`.
     fn splat(self, v: i64) -> Self::V;
+    /// `v` in both dwords of every lane (a broadcast of 32 bits where the ISA has one).
+    #[inline(always)]
+    fn splat_dwords(self, v: i32) -> Self::V {
+        self.splat(((v as i64) << 32) | (v as u32 as i64))
+    }
     /// The lanes of `a[..N]`.
     fn load(self, a: &[i64]) -> Self::V;
     /// The lanes of `a[..N]`, sign-extended.

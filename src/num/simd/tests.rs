@@ -17,6 +17,7 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
     let (ma, mb) = (s.gt(va, vb), s.mask(bits));
     vec![
         to_array(s, s.splat(a[3])),
+        to_array(s, s.splat_dwords(small[5])),
         to_array(s, s.load_i32(&small)),
         to_array(s, s.add(va, vb)),
         to_array(s, s.sub(va, vb)),
@@ -211,4 +212,6 @@ fn portable_definitions() {
     assert_eq!(s.mul_u32(v(0x1_ffff_ffff), v(3))[0], 3 * u32::MAX as i64);
     assert_eq!(s.abs(v(i64::MIN))[0], i64::MIN);
     assert!(s.gt_u(v(-1), v(1)) == 0xf && s.gt(v(-1), v(1)) == 0);
+    assert_eq!(s.splat_dwords(-2)[0], (-2i64 << 32) | 0xffff_fffe);
+    assert_eq!(s.splat_dwords(7)[0], (7 << 32) + 7);
 }
