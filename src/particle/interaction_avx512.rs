@@ -299,6 +299,16 @@ mod imp {
     use crate::num::lanes::{mul_i32, mul_u32, round_shr};
     use std::arch::x86_64::*;
 
+    /// `norm2_mul` of n2 = nh 2^F + nl by k: floor(n2 / 2^F) k + round(low(n2) k / 2^F),
+    /// rounded by 2^F (f holds F, half 2^(F-1)).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn norm2_mul(nh: __m512i, nl: __m512i, k: __m512i, half: __m512i, f: __m512i) -> __m512i {
+        let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
+        let p = _mm512_add_epi64(mul_u32(nh, k), l);
+        _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
+    }
+
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
     #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
     pub(super) fn pairs<const CHECK: bool, const UNSIGNED: bool>(
@@ -357,12 +367,7 @@ mod imp {
             );
             let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
             let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
-            // norm2_mul: floor(n2 / 2^F) k + round(low(n2) k / 2^F), rounded by 2^F.
-            let scaled = |k: __m512i| {
-                let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
-                let p = _mm512_add_epi64(mul_u32(nh, k), l);
-                _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
-            };
+            let scaled = |k: __m512i| norm2_mul(nh, nl, k, half, f);
             // The table cell of s (the zero cell from s >= 1 on).
             let cell = |s: __m512i| _mm512_min_epi64(_mm512_srlv_epi64(s, shift), cap);
             let mut flag: __mmask8 = 0;
@@ -483,11 +488,7 @@ mod imp {
             let dy = _mm512_sub_epi32(at(c.ys, j), yi);
             let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
             let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
-            let scaled = |k: __m512i| {
-                let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
-                let p = _mm512_add_epi64(mul_u32(nh, k), l);
-                _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
-            };
+            let scaled = |k: __m512i| norm2_mul(nh, nl, k, half, f);
             let gather = |t: &[i32], s: __m512i| {
                 let cell = _mm512_srlv_epi64(s, shift);
                 let live = _mm512_cmplt_epi64_mask(cell, cap);

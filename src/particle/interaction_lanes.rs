@@ -10,6 +10,36 @@ use super::interaction_avx512::{Consts, Win};
 use crate::field::BIAS;
 use crate::num::simd::L8;
 
+/// The pass's constants in lanes, for F fractional bits.
+struct Frame<S: L8> {
+    half: S::V,
+    /// Roundings by a logical shift of the biased sum (see `rankine_lanes::BIAS`, exact for
+    /// every product of two i32), less the bias's share after the shift (`lift`).
+    half_biased: S::V,
+    lift: S::V,
+    low: S::V,
+    k: S::V,
+    k1: S::V,
+    shift: S::V,
+    cap: S::V,
+}
+
+impl<S: L8> Frame<S> {
+    #[inline(always)]
+    fn new<const F: i32>(s: S, c: &Consts) -> Self {
+        Frame {
+            half: s.splat(1 << (F - 1)),
+            half_biased: s.splat((1 << (F - 1)) + BIAS),
+            lift: s.splat(BIAS >> F),
+            low: s.splat((1 << F) - 1),
+            k: s.splat(c.inv_d2),
+            k1: s.splat(c.inv_d1_2),
+            shift: s.splat(c.shift as i64),
+            cap: s.splat(c.cap),
+        }
+    }
+}
+
 /// `interaction_avx512::imp::pairs` on lanes, N candidates at a time (the caller has
 /// asserted the bounds).
 #[inline(always)]
@@ -43,14 +73,16 @@ fn pairs_f<S: L8, const CHECK: bool, const UNSIGNED: bool, const F: i32>(
         s.splat(c.ys[i] as i64),
         s.splat(c.ts[i] as i64),
     );
-    let half = s.splat(1 << (F - 1));
-    // Roundings by a logical shift of the biased sum (see `rankine_lanes::BIAS`, exact for
-    // every product of two i32), less the bias's share after the shift.
-    let half_biased = s.splat((1 << (F - 1)) + BIAS);
-    let lift = s.splat(BIAS >> F);
-    let low = s.splat((1 << F) - 1);
-    let (k, k1) = (s.splat(c.inv_d2), s.splat(c.inv_d1_2));
-    let (shift, cap) = (s.splat(c.shift as i64), s.splat(c.cap));
+    let Frame {
+        half,
+        half_biased,
+        lift,
+        low,
+        k,
+        k1,
+        shift,
+        cap,
+    } = Frame::new::<F>(s, c);
     let (max, zero) = (s.splat(i32::MAX as i64), s.splat(0));
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
     // Macros, not closures: a closure would not be compiled with the caller's target
@@ -212,12 +244,16 @@ fn tile_f<
     // low dword only moves it towards -1 for a negative offset and to no less than 0 for a
     // positive one), which the sign tests read.
     let (xi, yi) = (both_dwords(s, xi), both_dwords(s, yi));
-    let half = s.splat(1 << (F - 1));
-    let half_biased = s.splat((1 << (F - 1)) + BIAS);
-    let lift = s.splat(BIAS >> F);
-    let low = s.splat((1 << F) - 1);
-    let (k, k1) = (s.splat(c.inv_d2), s.splat(c.inv_d1_2));
-    let (shift, cap) = (s.splat(c.shift as i64), s.splat(c.cap));
+    let Frame {
+        half,
+        half_biased,
+        lift,
+        low,
+        k,
+        k1,
+        shift,
+        cap,
+    } = Frame::new::<F>(s, c);
     let zero = s.splat(0);
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
     // Macros, not closures (see `pairs_f`).
