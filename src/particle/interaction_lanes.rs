@@ -73,16 +73,9 @@ fn pairs_f<S: L8, const CHECK: bool, const UNSIGNED: bool, const F: i32>(
         s.splat(c.ys[i] as i64),
         s.splat(c.ts[i] as i64),
     );
-    let Frame {
-        half,
-        half_biased,
-        lift,
-        low,
-        k,
-        k1,
-        shift,
-        cap,
-    } = Frame::new::<F>(s, c);
+    let fr = Frame::new::<F>(s, c);
+    let (half, half_biased, lift, low) = (fr.half, fr.half_biased, fr.lift, fr.low);
+    let (k, k1, shift, cap) = (fr.k, fr.k1, fr.shift, fr.cap);
     let (max, zero) = (s.splat(i32::MAX as i64), s.splat(0));
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
     // Macros, not closures: a closure would not be compiled with the caller's target
@@ -244,16 +237,9 @@ fn tile_f<
     // low dword only moves it towards -1 for a negative offset and to no less than 0 for a
     // positive one), which the sign tests read.
     let (xi, yi) = (both_dwords(s, xi), both_dwords(s, yi));
-    let Frame {
-        half,
-        half_biased,
-        lift,
-        low,
-        k,
-        k1,
-        shift,
-        cap,
-    } = Frame::new::<F>(s, c);
+    let fr = Frame::new::<F>(s, c);
+    let (half, half_biased, lift, low) = (fr.half, fr.half_biased, fr.lift, fr.low);
+    let (k, k1, shift, cap) = (fr.k, fr.k1, fr.shift, fr.cap);
     let zero = s.splat(0);
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
     // Macros, not closures (see `pairs_f`).
