@@ -7,7 +7,7 @@
 //! to a second particle, so there are no windows to merge and no sums across lanes, and the
 //! per-particle work of the half blocks (a kernel call per run, cursors per particle, the
 //! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k (one
-//! thread): about 0.75 of the half blocks' time on AVX-512 and 0.9 on AVX2
+//! thread): 0.79 of the half blocks' time on AVX-512 and about 0.83 on AVX2
 //! (benches/README.md).
 //!
 //! Which candidates: a row of cells is sorted by x (`Grid::row_block`), so the candidates
