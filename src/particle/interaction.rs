@@ -329,7 +329,9 @@ fn both_ways<N: Real>(
 /// candidates within a cell's width in x where `trim_width` shows it changes nothing, and
 /// the 32-bit formats run the pair loop as a vector kernel (`interaction_avx512`, or
 /// `interaction_lanes` for AVX2 and NEON), which hands any group with a saturating lane back
-/// to `both_ways`.
+/// to `both_ways`. Where the cut applies, no term can saturate and the kernels are AVX-512
+/// or AVX2, the pass runs by tiles instead (`interaction_tiles`: each pair from both ends,
+/// no windows); `Sorted::layout` says which ran.
 pub fn grid_sums<N: Real>(
     ps: &Particles<N>,
     grid: &Grid<N>,
