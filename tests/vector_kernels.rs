@@ -59,8 +59,9 @@ fn vector_kernels_change_no_bit() {
 /// (clamped into the bottom row, where far pairs saturate s and the cut of the runs is off),
 /// with temperatures that saturate the heat sums (off the grid, and on it: tiles whose sums
 /// saturate), and with some at i32::MIN's raw bits (which turn the kernel's term checks back
-/// on; off the grid, and on it, where the cut applies but the tiles do not), and with
-/// negative temperatures. Sums and saturation counts must agree.
+/// on; off the grid, and on it, where the cut applies but the tiles do not), with
+/// negative temperatures, and with coarse kernel tables (cells of several values of s, the
+/// tiles again). Sums and saturation counts must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
     let mut e = engine::<I16F16>(&experiment("campfire"));
@@ -72,7 +73,18 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         force: true,
     };
     let mut saturating_cases = 0;
-    for case in 0..7 {
+    for case in 0..8 {
+        let mut params = e.params.clone();
+        if case == 7 {
+            params.set_kernel_table_bits(Some(10));
+            assert!(params
+                .p
+                .k
+                .tables
+                .columns()
+                .is_some_and(|(bits, ..)| bits == 10));
+        }
+        let p = &params;
         let mut ps = e.world.particles.clone();
         let n = ps.len();
         assert!(n > 500);
@@ -103,9 +115,8 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         }
         // Sums: all pairs. Saturations: the scalar grid's (all pairs saturate on others).
         let mut reference = Sums::new();
-        neighbour_sums(&ps, &AllPairs(n), &e.params.p, want, &mut reference);
+        neighbour_sums(&ps, &AllPairs(n), &p.p, want, &mut reference);
         let mut grid = kaen::grid::Grid::new();
-        let p = &e.params;
         grid.configure(
             Real::max(p.p.c.d, p.p.c.d1),
             p.domain.width,
@@ -121,7 +132,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
             let on = kernels.name();
             // The tiles where they apply, the half blocks elsewhere (the same sums).
             let tiled = matches!(kernels.path(), Path::Avx512 | Path::Avx2);
-            let tiles = [0, 4, 6].contains(&case) && tiled;
+            let tiles = [0, 4, 6, 7].contains(&case) && tiled;
             let layout = if tiles {
                 Layout::Tiles
             } else {

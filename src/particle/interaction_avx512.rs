@@ -304,9 +304,24 @@ mod imp {
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn norm2_mul(nh: __m512i, nl: __m512i, k: __m512i, half: __m512i, f: __m512i) -> __m512i {
+        norm2_mul_shr(nh, nl, k, half, f, f)
+    }
+
+    /// `norm2_mul` shifted right by `last` - F more: the cell of s for `last` = F + shift
+    /// (the sum before the last shift is not negative, so the two logical shifts are one).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn norm2_mul_shr(
+        nh: __m512i,
+        nl: __m512i,
+        k: __m512i,
+        half: __m512i,
+        f: __m512i,
+        last: __m512i,
+    ) -> __m512i {
         let l = _mm512_srlv_epi64(_mm512_add_epi64(mul_u32(nl, k), half), f);
         let p = _mm512_add_epi64(mul_u32(nh, k), l);
-        _mm512_srlv_epi64(_mm512_add_epi64(p, half), f)
+        _mm512_srlv_epi64(_mm512_add_epi64(p, half), last)
     }
 
     // No avx512dq: LLVM would turn the 32x32 products into the slower vpmullq.
@@ -469,7 +484,8 @@ mod imp {
         let half = _mm512_set1_epi64(1 << (c.frac - 1));
         let low = _mm512_set1_epi64((1 << c.frac) - 1);
         let (k, k1) = (_mm512_set1_epi64(c.inv_d2), _mm512_set1_epi64(c.inv_d1_2));
-        let (shift, cap) = (_mm512_set1_epi64(c.shift as i64), _mm512_set1_epi64(c.cap));
+        let f_shift = _mm512_set1_epi64((c.frac + c.shift) as i64);
+        let cap = _mm512_set1_epi64(c.cap);
         let zero = _mm512_setzero_si512();
         let one = _mm512_set1_epi64(1);
         let half_of =
@@ -488,33 +504,30 @@ mod imp {
             let dy = _mm512_sub_epi32(at(c.ys, j), yi);
             let n2 = _mm512_add_epi64(mul_i32(dx, dx), mul_i32(dy, dy));
             let (nh, nl) = (_mm512_srlv_epi64(n2, f), _mm512_and_si512(n2, low));
-            let scaled = |k: __m512i| norm2_mul(nh, nl, k, half, f);
-            let gather = |t: &[i32], s: __m512i| {
-                let cell = _mm512_srlv_epi64(s, shift);
+            // The cell of s (nothing reads s itself: no term can saturate).
+            let cell_of = |k: __m512i| norm2_mul_shr(nh, nl, k, half, f, f_shift);
+            // The entry of each live cell in its lane's low dword, which is all the products
+            // read: a qword read at the entry's place (its high dword is the next entry)
+            // spares the sign extension of a dword gather.
+            let gather = |t: &[i32], cell: __m512i| {
                 let live = _mm512_cmplt_epi64_mask(cell, cap);
-                // SAFETY: only the lanes below the zero cell `cap` are read, and both tables
-                // hold cap + 1 entries (checked in `Consts::new`); the others are 0, the
-                // zero cell's entry.
-                unsafe {
-                    _mm512_cvtepi32_epi64(_mm512_mask_i64gather_epi32::<4>(
-                        _mm256_setzero_si256(),
-                        live,
-                        cell,
-                        t.as_ptr().cast(),
-                    ))
-                }
+                // SAFETY: only the lanes below the zero cell `cap` are read, each the 8
+                // bytes of entries cell and cell + 1 <= cap, and both tables hold cap + 1
+                // entries (checked in `Consts::new`); the others are 0, the zero cell's
+                // entry.
+                unsafe { _mm512_mask_i64gather_epi64::<4>(zero, live, cell, t.as_ptr().cast()) }
             };
-            let s = scaled(k);
+            let cell = cell_of(k);
             if HEAT {
                 let tj = at(c.ts, j);
                 // half - [t_j < 0] (t_j fills both dwords, so its lane's sign is its own).
                 let ht = if POS { half } else { half_of(tj) };
-                let g = round(gather(c.bell, s), tj, ht);
+                let g = round(gather(c.bell, cell), tj, ht);
                 mh = _mm512_mask_add_epi64(mh, m, mh, g);
             }
             if FORCE {
-                let s1 = if SAME { s } else { scaled(k1) };
-                let fk = gather(c.force_t, s1);
+                let cell1 = if SAME { cell } else { cell_of(k1) };
+                let fk = gather(c.force_t, cell1);
                 mx = _mm512_mask_add_epi64(mx, m, mx, round(fk, dx, half_of(dx)));
                 my = _mm512_mask_add_epi64(my, m, my, round(fk, dy, half_of(dy)));
             }

@@ -239,7 +239,7 @@ fn tile_f<
     let (xi, yi) = (both_dwords(s, xi), both_dwords(s, yi));
     let fr = Frame::new::<F>(s, c);
     let (half, half_biased, lift, low) = (fr.half, fr.half_biased, fr.lift, fr.low);
-    let (k, k1, shift, cap) = (fr.k, fr.k1, fr.shift, fr.cap);
+    let (k, k1, cap) = (fr.k, fr.k1, fr.cap);
     let zero = s.splat(0);
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
     // Macros, not closures (see `pairs_f`).
@@ -248,18 +248,26 @@ fn tile_f<
             s.add(half_biased, s.sign($d))
         };
     }
-    macro_rules! scaled {
+    // The cell of s: `scaled!` with its last shift by F + shift (the sum before it is not
+    // negative, so the two logical shifts are one); nothing reads s itself, as no term can
+    // saturate.
+    let f_shift = s.splat(F as i64 + c.shift as i64);
+    macro_rules! cell {
         ($nh:expr, $nl:expr, $k:expr) => {{
             let l = s.srli::<F>(s.add(s.mul_u32($nl, $k), half));
-            s.srli::<F>(s.add(s.add(s.mul_u32($nh, $k), l), half))
+            s.srl(s.add(s.add(s.mul_u32($nh, $k), l), half), f_shift)
         }};
     }
+    // The entry of each cell below the zero cell in its lane's low dword (all the products
+    // read), 0 in the others (the zero cell's entry).
     macro_rules! gather {
-        ($t:expr, $v:expr) => {
-            // SAFETY: a cell is min(s >> shift, cap) with s >= 0 (a logical shift), and
-            // both tables hold cap + 1 entries (checked in `Consts::new`).
-            unsafe { s.gather($t, s.min(s.srl($v, shift), cap)) }
-        };
+        ($t:expr, $cell:expr) => {{
+            let cell = $cell;
+            // SAFETY: only the lanes below the zero cell `cap` are read, each at entries
+            // cell and cell + 1 <= cap, and both tables hold cap + 1 entries (checked in
+            // `Consts::new`).
+            unsafe { s.gather_low($t, cell, s.gt(cap, cell)) }
+        }};
     }
     // round_shr with the product's sign read off the other factor (the entry is >= 0).
     macro_rules! round {
@@ -291,15 +299,15 @@ fn tile_f<
             let dy = s.sub(s.splat_dwords(at!(c.ys, j)), yi);
             let n2 = s.add(s.mul_i32(dx, dx), s.mul_i32(dy, dy));
             let (nh, nl) = (s.srli::<F>(n2), s.and(n2, low));
-            let sv = scaled!(nh, nl, k);
+            let cv = cell!(nh, nl, k);
             if HEAT {
                 let tj = s.splat_dwords(at!(c.ts, j));
                 let ht = if POS { half_biased } else { half_of!(tj) };
-                mh = s.add(mh, keep!($keep, round!(gather!(c.bell, sv), tj, ht)));
+                mh = s.add(mh, keep!($keep, round!(gather!(c.bell, cv), tj, ht)));
             }
             if FORCE {
-                let s1 = if SAME { sv } else { scaled!(nh, nl, k1) };
-                let fk = gather!(c.force_t, s1);
+                let c1 = if SAME { cv } else { cell!(nh, nl, k1) };
+                let fk = gather!(c.force_t, c1);
                 mx = s.add(mx, keep!($keep, round!(fk, dx, half_of!(dx))));
                 my = s.add(my, keep!($keep, round!(fk, dy, half_of!(dy))));
             }

@@ -253,6 +253,13 @@ unsafe impl L8 for Avx2 {
         unsafe { _mm256_cvtepi32_epi64(_mm256_i64gather_epi32::<4>(t.as_ptr(), i)) }
     }
     #[inline(always)]
+    unsafe fn gather_low(self, t: &[i32], i: R, m: R) -> R {
+        // SAFETY: AVX2 (the token); the caller's: the 8 bytes at t[i] lie inside `t` for
+        // every lane of m, and the others are not read. One qword gather: no sign
+        // extension after a dword one, and a mask in place of clamping the indices.
+        unsafe { _mm256_mask_i64gather_epi64::<4>(_mm256_setzero_si256(), t.as_ptr().cast(), i, m) }
+    }
+    #[inline(always)]
     fn reduce_add(self, a: R) -> i64 {
         let mut out = [0i64; 4];
         self.store(a, &mut out);

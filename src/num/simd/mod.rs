@@ -107,6 +107,17 @@ pub unsafe trait L8: Copy {
     /// # Safety
     /// Every lane must hold an index of `t` (0 <= i < t.len()).
     unsafe fn gather(self, t: &[i32], i: Self::V) -> Self::V;
+    /// `t[i]` in the low dword of each lane of `m`, its high dword any value (for an
+    /// operand only `mul_i32` or `mul_u32` reads), and 0 in the other lanes.
+    ///
+    /// # Safety
+    /// `t` is not empty, and every lane of `m` holds an index i with i + 1 < t.len() (AVX2
+    /// reads the 8 bytes of t[i] and t[i + 1]).
+    #[inline(always)]
+    unsafe fn gather_low(self, t: &[i32], i: Self::V, m: Self::M) -> Self::V {
+        // SAFETY: the lanes of m hold indices of t, the others 0, an index of t too.
+        unsafe { self.keep(m, self.gather(t, self.keep(m, i))) }
+    }
     /// The wrapping sum of the lanes.
     fn reduce_add(self, a: Self::V) -> i64;
 

@@ -52,6 +52,19 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
         to_array(s, unsafe { s.load_i32_masked(&small[..3], 0, bits & 0x7) }),
         // SAFETY: indices below 32, inside the table.
         to_array(s, unsafe { s.gather(&table, idx) }),
+        // SAFETY: the lanes of mb hold indices below 31 (the others are not read).
+        low_dwords(
+            to_array(s, unsafe {
+                s.gather_low(&table, s.and(va, s.splat(15)), mb)
+            }),
+            bits,
+        ),
+        low_dwords(
+            to_array(s, unsafe {
+                s.gather_low(&table[..17], s.and(va, s.splat(15)), mb)
+            }),
+            bits,
+        ),
         [s.reduce_add(va); 8],
         m(ma),
         m(s.gt_u(va, vb)),
@@ -76,6 +89,17 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
             0,
         ],
     ]
+}
+
+/// `gather_low`'s defined part: the low dword of the lanes of `bits`, and the others whole.
+fn low_dwords(v: [i64; 8], bits: u8) -> [i64; 8] {
+    std::array::from_fn(|k| {
+        if bits >> k & 1 == 1 {
+            v[k] as i32 as i64
+        } else {
+            v[k]
+        }
+    })
 }
 
 /// The lanes moved into [2^low, 2^(low + 32)), `lzcnt_in`'s domain, both ends included

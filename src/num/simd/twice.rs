@@ -138,6 +138,16 @@ unsafe impl<S: L8> L8 for Twice<S> {
         unsafe { [self.0.gather(t, i[0]), self.0.gather(t, i[1])] }
     }
     #[inline(always)]
+    unsafe fn gather_low(self, t: &[i32], i: Self::V, m: Self::M) -> Self::V {
+        // SAFETY: the caller's, for the lanes of both halves.
+        unsafe {
+            [
+                self.0.gather_low(t, i[0], m[0]),
+                self.0.gather_low(t, i[1], m[1]),
+            ]
+        }
+    }
+    #[inline(always)]
     fn reduce_add(self, a: Self::V) -> i64 {
         self.0.reduce_add(self.0.add(a[0], a[1]))
     }
