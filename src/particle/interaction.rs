@@ -16,6 +16,7 @@ use crate::particle::kernels::scaled_dist2;
 use crate::particle::ParticleP;
 use crate::state::Particles;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Particles per parallel task.
 pub const CHUNK: usize = 1024;
@@ -196,8 +197,39 @@ pub struct Sorted<N: Real> {
     windows: Vec<Window<N>>,
     total: Vec<[N::Acc; 3]>,
     /// Each particle's place in the cell order.
-    rank: Vec<u32>,
+    rank: Ranks,
     layout: Layout,
+}
+
+/// Each particle's place in the cell order, written in parallel: each entry once (the order
+/// is a permutation), so relaxed atomic stores are enough, and the pass's join orders them
+/// before the reads. (A serial loop of these scattered stores was a few percent of a step
+/// that the second thread spent waiting.)
+#[derive(Debug, Default)]
+struct Ranks(Vec<AtomicU32>);
+
+impl Clone for Ranks {
+    fn clone(&self) -> Self {
+        Ranks(
+            self.0
+                .iter()
+                .map(|r| AtomicU32::new(r.load(Relaxed)))
+                .collect(),
+        )
+    }
+}
+
+impl Ranks {
+    /// The inverse of `order`: entry order[p] becomes p.
+    fn invert(&mut self, order: &[u32]) {
+        self.0.resize_with(order.len(), AtomicU32::default);
+        let rank = &self.0;
+        order.par_chunks(CHUNK).enumerate().for_each(|(c, o)| {
+            for (k, &i) in o.iter().enumerate() {
+                rank[i as usize].store((c * CHUNK + k) as u32, Relaxed);
+            }
+        });
+    }
 }
 
 /// How the last `grid_sums` went over the pairs.
@@ -226,7 +258,7 @@ impl<N: Real> Sorted<N> {
             temp: Vec::new(),
             windows: Vec::new(),
             total: Vec::new(),
-            rank: Vec::new(),
+            rank: Ranks::default(),
             layout: Layout::default(),
         }
     }
@@ -527,14 +559,11 @@ impl<N: Real> Sorted<N> {
     /// rounded and saturated once (counted, on whichever thread does it).
     fn write_back(&mut self, order: &[u32], out: &mut Sums<N>) {
         let n = order.len();
-        self.rank.resize(n, 0);
-        for (p, &i) in order.iter().enumerate() {
-            self.rank[i as usize] = p as u32;
-        }
+        self.rank.invert(order);
         out.heat.resize(n, N::ZERO);
         out.fx.resize(n, N::ZERO);
         out.fy.resize(n, N::ZERO);
-        let (total, rank) = (&self.total, &self.rank);
+        let (total, rank) = (&self.total, &self.rank.0[..]);
         let chunks = out
             .heat
             .par_chunks_mut(CHUNK)
@@ -542,8 +571,8 @@ impl<N: Real> Sorted<N> {
             .zip(out.fy.par_chunks_mut(CHUNK))
             .zip(rank.par_chunks(CHUNK));
         sat::par_for_each(chunks, |(((h, fx), fy), r)| {
-            for (k, &p) in r.iter().enumerate() {
-                let t = &total[p as usize];
+            for (k, p) in r.iter().enumerate() {
+                let t = &total[p.load(Relaxed) as usize];
                 h[k] = N::acc_finish(t[0]);
                 fx[k] = N::acc_finish(t[1]);
                 fy[k] = N::acc_finish(t[2]);
@@ -569,7 +598,7 @@ fn trim_width<N: Real>(
     let w = grid.cell_size();
     let lim = N::MAX.mul_ratio(1, 4);
     let on = |c: &N| *c >= N::ZERO && *c <= lim;
-    if w <= N::ZERO || !grid.all_on_grid() || !xs.iter().chain(ys).all(on) {
+    if w <= N::ZERO || !grid.all_on_grid() || !xs.par_iter().chain(ys).all(on) {
         return None;
     }
     // These probes are not rules of the simulation: their saturations are not counted.

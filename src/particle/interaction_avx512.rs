@@ -17,6 +17,7 @@ use crate::num::simd::Avx2;
 #[cfg(target_arch = "aarch64")]
 use crate::num::simd::Neon;
 use crate::num::vector::{Kernels, Path};
+use rayon::prelude::*;
 
 /// The constants of one neighbour pass, raw.
 pub struct Consts<'a> {
@@ -98,6 +99,18 @@ pub fn force_bound(frac: u32, shift: u32, k1: i64, force: &[i32]) -> i64 {
     worst.min(i64::MAX as u64) as i64
 }
 
+/// The least and the greatest of `v` ((0, 0) if empty), by parallel chunks: the checks of
+/// every position and temperature ran on one thread while the other waited.
+fn extent(v: &[i32]) -> (i32, i32) {
+    if v.is_empty() {
+        return (0, 0);
+    }
+    let both = |a: (i32, i32), b: (i32, i32)| (a.0.min(b.0), a.1.max(b.1));
+    v.par_chunks(4096)
+        .map(|c| c.iter().fold((i32::MAX, i32::MIN), |e, &x| both(e, (x, x))))
+        .reduce(|| (i32::MAX, i32::MIN), both)
+}
+
 impl<'a> Consts<'a> {
     /// `None` unless vector kernels run and every position lies within 2^(F+5) in
     /// magnitude (32 units for I16F16): then no offset saturates, the offsets of a pair are
@@ -118,13 +131,15 @@ impl<'a> Consts<'a> {
             return None;
         }
         let b = 1i64 << (r.frac + 5);
-        if !r.xs.iter().chain(r.ys).all(|&c| (c as i64).abs() < b) {
+        let within = |(lo, hi): (i32, i32)| (lo as i64).abs() < b && (hi as i64).abs() < b;
+        if !within(extent(r.xs)) || !within(extent(r.ys)) {
             return None;
         }
+        let least_t = extent(r.ts).0;
         // The heat terms round(g t) with g <= 1 and no temperature at i32::MIN stay within
         // |t| <= i32::MAX; the force terms within `force_bound`. Then no term saturates,
         // nor does the negation of a force term.
-        let heat_safe = !r.heat || (r.bell_peak <= 1 << r.frac && !r.ts.contains(&i32::MIN));
+        let heat_safe = !r.heat || (r.bell_peak <= 1 << r.frac && least_t != i32::MIN);
         let force_safe = !r.force || r.force_bound <= i32::MAX as i64;
         Some(Consts {
             path: r.kernels.path(),
@@ -138,7 +153,7 @@ impl<'a> Consts<'a> {
             cap: r.bell.len() as i64 - 1,
             terms_safe: heat_safe && force_safe,
             nonnegative: r.nonnegative,
-            temps_nonnegative: r.ts.iter().all(|&t| t >= 0),
+            temps_nonnegative: least_t >= 0,
             zero_cell: r.bell.last() == Some(&0) && r.force_t.last() == Some(&0),
             bell: r.bell,
             force_t: r.force_t,
