@@ -31,11 +31,35 @@ pub struct Grid<N: Real> {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
-    cursor: Vec<u32>,
-    /// Scratch for the sort within cells: the points' x and indices in cell order, each cell
-    /// in index order (the counting sort's output).
+    /// The counting sort's parts (consecutive ranges of points, one per thread): per part,
+    /// the end of each cell's run within the part's share of `fill_x` and `fill_i`.
+    part_end: Vec<u32>,
+    /// Scratch for the sort within cells: the points' x and indices, each part's share (the
+    /// part's own range of indices) in cell order, each cell in index order (the counting
+    /// sort's output).
     fill_x: Vec<N>,
     fill_i: Vec<u32>,
+}
+
+/// Points per part of the counting sort, at least (fewer points: one part).
+const PART_MIN: usize = 8192;
+
+/// A cell's runs in the parts of the counting sort: part k's points of cell c are
+/// `x[k][a..b]` and `i[k][a..b]` for (a, b) = `run(k, c)`; parts cover consecutive ranges of
+/// indices, so the runs in part order are the cell's points in index order.
+struct Filled<'a, N> {
+    x: Vec<&'a [N]>,
+    i: Vec<&'a [u32]>,
+    /// Part k's cell ends: `ends[k * cells + c]`.
+    ends: &'a [u32],
+    cells: usize,
+}
+
+impl<N> Filled<'_, N> {
+    fn run(&self, k: usize, c: usize) -> (usize, usize) {
+        let e = &self.ends[k * self.cells..(k + 1) * self.cells];
+        (if c == 0 { 0 } else { e[c - 1] as usize }, e[c] as usize)
+    }
 }
 
 impl<N: Real> Grid<N> {
@@ -49,7 +73,7 @@ impl<N: Real> Grid<N> {
             start: Vec::new(),
             order: Vec::new(),
             cell_of: Vec::new(),
-            cursor: Vec::new(),
+            part_end: Vec::new(),
             fill_x: Vec::new(),
             fill_i: Vec::new(),
         }
@@ -82,16 +106,35 @@ impl<N: Real> Grid<N> {
     }
 
     /// Sorts the points into cells (reusing the buffers): the cells of the points in parallel
-    /// chunks, a stable counting sort of the points with their x (one serial pass), then the
-    /// sort within each cell into `order`, cells in parallel.
+    /// chunks, a stable counting sort of the points with their x (one part per thread), then
+    /// the sort within each cell into `order`, cells in parallel.
     pub fn build(&mut self, xs: &[N], ys: &[N]) {
+        let parts = rayon::current_num_threads().min(xs.len() / PART_MIN).max(1);
+        self.build_in_parts(xs, ys, parts);
+    }
+
+    /// `build` with the counting sort in `parts` parts: the same order for any number (a
+    /// stable sort's output is unique), which only the time depends on.
+    fn build_in_parts(&mut self, xs: &[N], ys: &[N], parts: usize) {
         self.clamped = self.find_cells(xs, ys);
-        self.count_cells();
-        self.fill(xs);
-        let cells = self.cells();
+        let cells = (self.nx * self.ny) as usize;
+        let bounds: Vec<usize> = (0..=parts).map(|k| k * xs.len() / parts).collect();
+        self.fill_parts(xs, &bounds, cells);
+        self.sum_parts(parts, cells);
         self.order.resize(xs.len(), 0);
-        let filled = (&self.fill_x[..], &self.fill_i[..]);
-        sort_cells(xs, filled, &mut self.order, &self.start, (0, cells));
+        let filled = Filled {
+            x: bounds
+                .windows(2)
+                .map(|b| &self.fill_x[b[0]..b[1]])
+                .collect(),
+            i: bounds
+                .windows(2)
+                .map(|b| &self.fill_i[b[0]..b[1]])
+                .collect(),
+            ends: &self.part_end,
+            cells,
+        };
+        sort_cells(xs, &filled, &mut self.order, &self.start, (0, cells));
     }
 
     /// Sets each point's cell in `cell_of`; returns whether a point lay off the grid.
@@ -119,32 +162,62 @@ impl<N: Real> Grid<N> {
         clamped.into_inner()
     }
 
-    /// `start` from the cells of the points: each cell's count, then their running sum.
-    fn count_cells(&mut self) {
-        let cells = (self.nx * self.ny) as usize;
-        self.start.clear();
-        self.start.resize(cells + 1, 0);
-        for &c in &self.cell_of {
-            self.start[c as usize + 1] += 1;
+    /// Each part's stable counting sort of its points (the range `bounds[k]..bounds[k + 1]`)
+    /// with their x into its own share of `fill_x` and `fill_i`, parts in parallel; leaves
+    /// each part's cell ends in `part_end`.
+    fn fill_parts(&mut self, xs: &[N], bounds: &[usize], cells: usize) {
+        let n = xs.len();
+        self.fill_x.resize(n, N::ZERO);
+        self.fill_i.resize(n, 0);
+        self.part_end.clear();
+        self.part_end.resize((bounds.len() - 1) * cells, 0);
+        let mut fx = &mut self.fill_x[..];
+        let mut fi = &mut self.fill_i[..];
+        let mut shares = Vec::with_capacity(bounds.len() - 1);
+        for (b, ends) in bounds
+            .windows(2)
+            .zip(self.part_end.chunks_mut(cells.max(1)))
+        {
+            let (x, rest_x) = std::mem::take(&mut fx).split_at_mut(b[1] - b[0]);
+            let (i, rest_i) = std::mem::take(&mut fi).split_at_mut(b[1] - b[0]);
+            (fx, fi) = (rest_x, rest_i);
+            shares.push((b[0], x, i, ends));
         }
-        for c in 0..cells {
-            self.start[c + 1] += self.start[c];
-        }
+        let cell_of = &self.cell_of[..];
+        shares.into_par_iter().for_each(|(from, x, i, cursor)| {
+            let part = &cell_of[from..from + x.len()];
+            // Counts one cell on (cursor[c] becomes the start of c + 1), the running sum,
+            // then each point at its cell's cursor, which ends at the cell's end.
+            for &c in part {
+                if (c as usize + 1) < cells {
+                    cursor[c as usize + 1] += 1;
+                }
+            }
+            for c in 1..cells {
+                cursor[c] += cursor[c - 1];
+            }
+            for (k, &c) in part.iter().enumerate() {
+                let at = &mut cursor[c as usize];
+                x[*at as usize] = xs[from + k];
+                i[*at as usize] = (from + k) as u32;
+                *at += 1;
+            }
+        });
     }
 
-    /// Puts each point's x and index at the next free place of its cell in `fill_x` and
-    /// `fill_i`, in index order (a stable counting sort). Reading x here, in index order,
-    /// spares the sort a gather of x by index.
-    fn fill(&mut self, xs: &[N]) {
-        self.fill_x.resize(xs.len(), N::ZERO);
-        self.fill_i.resize(xs.len(), 0);
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.start[..self.cells()]);
-        for (i, (&c, &x)) in self.cell_of.iter().zip(xs).enumerate() {
-            let k = &mut self.cursor[c as usize];
-            self.fill_x[*k as usize] = x;
-            self.fill_i[*k as usize] = i as u32;
-            *k += 1;
+    /// `start` from the parts' cell ends: each cell's count summed over the parts, then their
+    /// running sum (one serial pass over the cells).
+    fn sum_parts(&mut self, parts: usize, cells: usize) {
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        for c in 0..cells {
+            let count: u32 = (0..parts)
+                .map(|k| {
+                    let e = &self.part_end[k * cells..(k + 1) * cells];
+                    e[c] - if c == 0 { 0 } else { e[c - 1] }
+                })
+                .sum();
+            self.start[c + 1] = self.start[c] + count;
         }
     }
 
@@ -267,7 +340,7 @@ impl<N: Real> Grid<N> {
 /// two sides.
 fn sort_cells<N: Real>(
     xs: &[N],
-    filled: (&[N], &[u32]),
+    filled: &Filled<N>,
     order: &mut [u32],
     start: &[u32],
     (c0, c1): (usize, usize),
@@ -275,23 +348,52 @@ fn sort_cells<N: Real>(
     if c1 - c0 > 1 && order.len() > 8192 {
         let mid = (c0 + c1) / 2;
         let split = (start[mid] - start[c0]) as usize;
-        let ((xlo, xhi), (ilo, ihi)) = (filled.0.split_at(split), filled.1.split_at(split));
         let (olo, ohi) = order.split_at_mut(split);
         rayon::join(
-            || sort_cells(xs, (xlo, ilo), olo, start, (c0, mid)),
-            || sort_cells(xs, (xhi, ihi), ohi, start, (mid, c1)),
+            || sort_cells(xs, filled, olo, start, (c0, mid)),
+            || sort_cells(xs, filled, ohi, start, (mid, c1)),
         );
         return;
     }
     let base = start[c0] as usize;
+    let (mut cx, mut is) = ([N::ZERO; RANK_MAX], [0u32; RANK_MAX]);
     for c in c0..c1 {
         let (a, b) = (start[c] as usize - base, start[c + 1] as usize - base);
-        let (cx, is, out) = (&filled.0[a..b], &filled.1[a..b], &mut order[a..b]);
-        if cx.len() <= RANK_MAX {
-            sort_by_rank(cx, is, out);
-        } else {
-            sort_big(xs, is, out);
+        let out = &mut order[a..b];
+        if let [x] = &filled.x[..] {
+            // One part: the cell's points lie together.
+            let (a, b) = filled.run(0, c);
+            sort_cell(xs, &x[a..b], &filled.i[0][a..b], out);
+            continue;
         }
+        // The cell's runs of every part, in part order (so in index order).
+        let mut k = 0;
+        for part in 0..filled.x.len() {
+            let (a, b) = filled.run(part, c);
+            let m = b - a;
+            if out.len() <= RANK_MAX {
+                cx[k..k + m].copy_from_slice(&filled.x[part][a..b]);
+                is[k..k + m].copy_from_slice(&filled.i[part][a..b]);
+            } else {
+                out[k..k + m].copy_from_slice(&filled.i[part][a..b]);
+            }
+            k += m;
+        }
+        if out.len() <= RANK_MAX {
+            sort_by_rank(&cx[..k], &is[..k], out);
+        } else {
+            sort_by_key_of(xs, out);
+        }
+    }
+}
+
+/// One cell's points (x `cx` and indices `is`, in index order) into `out`, sorted.
+fn sort_cell<N: Real>(xs: &[N], cx: &[N], is: &[u32], out: &mut [u32]) {
+    if cx.len() <= RANK_MAX {
+        sort_by_rank(cx, is, out);
+    } else {
+        out.copy_from_slice(is);
+        sort_by_key_of(xs, out);
     }
 }
 
@@ -314,11 +416,10 @@ fn sort_by_rank<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
     }
 }
 
-/// `sort_by_rank` for a large cell: the library's sort of the indices in place, each keyed
-/// by its x read by index from `xs` (no scratch, so no allocation in the step; such cells
-/// are rare, so the reads by index cost little).
-fn sort_big<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
-    out.copy_from_slice(is);
+/// For a large cell, in place of `sort_by_rank`: the library's sort of its indices `out`
+/// in place, each keyed by its x read by index from `xs` (no scratch, so no allocation in
+/// the step; such cells are rare, so the reads by index cost little).
+fn sort_by_key_of<N: Real>(xs: &[N], out: &mut [u32]) {
     out.sort_unstable_by(|&a, &b| {
         xs[a as usize]
             .partial_cmp(&xs[b as usize])
@@ -372,6 +473,40 @@ mod tests {
         xs[7] = N::from_int(-1);
         g.build(&xs, &ys);
         assert!(!g.all_on_grid());
+    }
+
+    /// The counting sort in any number of parts gives the order of one part, cells of a few
+    /// points and crowded ones (past `RANK_MAX`) alike, and `build` picks parts by itself
+    /// above `PART_MIN` points.
+    #[test]
+    fn parts_give_one_order() {
+        type N = I16F16;
+        let mut rng = Stream::new(8, 2);
+        let four = N::from_int(4);
+        let n = 3 * PART_MIN;
+        let mut xs: Vec<N> = (0..n).map(|_| rng.range(N::ZERO, four)).collect();
+        let ys: Vec<N> = (0..n).map(|_| rng.range(N::ZERO, four)).collect();
+        // A crowded cell, and ties in x.
+        for i in (0..n).step_by(97) {
+            xs[i] = N::ratio(1, 100).add(N::ratio((i % 5) as i64, 1000));
+        }
+        for range in [N::ratio(1, 10), N::ratio(1, 2)] {
+            let mut one = Grid::<N>::new();
+            one.configure(range, four, four);
+            one.build_in_parts(&xs, &ys, 1);
+            assert_rows_sorted(&one, &xs);
+            for parts in [2, 3, 7] {
+                let mut g = Grid::<N>::new();
+                g.configure(range, four, four);
+                g.build_in_parts(&xs, &ys, parts);
+                assert_eq!(g.order, one.order, "{parts} parts");
+                assert_eq!(g.start, one.start, "{parts} parts");
+            }
+            let mut g = Grid::<N>::new();
+            g.configure(range, four, four);
+            g.build(&xs, &ys);
+            assert_eq!(g.order, one.order);
+        }
     }
 
     /// Cells of a few points and cells of hundreds (past `RANK_MAX`: the library's sort) give

@@ -60,8 +60,10 @@ fn vector_kernels_change_no_bit() {
 /// with temperatures that saturate the heat sums (off the grid, and on it: tiles whose sums
 /// saturate), and with some at i32::MIN's raw bits (which turn the kernel's term checks back
 /// on; off the grid, and on it, where the cut applies but the tiles do not), with
-/// negative temperatures, and with coarse kernel tables (cells of several values of s, the
-/// tiles again). Sums and saturation counts must agree.
+/// negative temperatures, with coarse kernel tables (cells of several values of s, the
+/// tiles again), and with particles 20000 units off the grid (beyond the kernels'
+/// coordinate bound: the scalar rules alone, whose s saturates). Sums and saturation counts
+/// must agree.
 #[test]
 fn neighbour_sums_equal_brute_force_with_saturations() {
     let mut e = engine::<I16F16>(&experiment("campfire"));
@@ -73,7 +75,7 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
         force: true,
     };
     let mut saturating_cases = 0;
-    for case in 0..8 {
+    for case in 0..9 {
         let mut params = e.params.clone();
         if case == 7 {
             params.set_kernel_table_bits(Some(10));
@@ -106,6 +108,15 @@ fn neighbour_sums_equal_brute_force_with_saturations() {
             // Negative temperatures (no term saturates): the tiles' signed rounding.
             for i in (0..n).step_by(4) {
                 ps.temp[i] = ps.temp[i].neg().sub(I16F16::ratio(1, 3));
+            }
+        }
+        if case == 8 {
+            // As in cases 1-3, but 20000 units below the grid.
+            for i in (0..n).step_by(37) {
+                ps.y[i] = I16F16::from_int(-20_000).add(I16F16::ratio(i as i64, 1000));
+            }
+            for i in (5..n).step_by(41) {
+                ps.y[i] = I16F16::ratio(1, 100);
             }
         }
         if case == 3 || case == 5 {
