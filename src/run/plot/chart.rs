@@ -104,6 +104,34 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
 }
 
+/// Height of a point's label, and the width of one of its characters (13 px sans-serif, on
+/// the generous side), in pixels.
+const LABEL_H: i32 = 14;
+const LABEL_CHAR_W: i32 = 7;
+
+/// The vertical offset of each label beside its point (pixel position, characters): above
+/// the point, or as many lines lower as it takes to clear the labels placed before it (in
+/// the order given), so that points close together keep legible labels.
+fn label_offsets(at: &[((i32, i32), usize)]) -> Vec<i32> {
+    let mut boxes: Vec<(i32, i32, i32, i32)> = Vec::with_capacity(at.len());
+    let mut out = Vec::with_capacity(at.len());
+    for &((px, py), chars) in at {
+        let (x0, x1) = (px + 6, px + 6 + chars as i32 * LABEL_CHAR_W);
+        let clear = |top: i32, boxes: &[(i32, i32, i32, i32)]| {
+            boxes
+                .iter()
+                .all(|&(a, b, t, u)| x1 <= a || x0 >= b || top + LABEL_H <= t || top >= u)
+        };
+        let mut dy = -LABEL_H;
+        while !clear(py + dy, &boxes) && dy < LABEL_H * at.len() as i32 {
+            dy += LABEL_H;
+        }
+        boxes.push((x0, x1, py + dy, py + dy + LABEL_H));
+        out.push(dy);
+    }
+    out
+}
+
 fn usable(v: f64, log: bool) -> bool {
     v.is_finite() && (!log || v > 0.0)
 }
@@ -326,17 +354,24 @@ impl Chart {
                         )))
                         .map_err(err)?;
                 }
-                for (x, y, t, c) in &self.texts {
-                    if usable(*x, lx) && usable(*y, ly) {
-                        let font = ("sans-serif", 13)
-                            .into_font()
-                            .color(&COLORS[*c % COLORS.len()]);
-                        chart
-                            .draw_series(std::iter::once(
-                                EmptyElement::at((*x, *y)) + Text::new(t.clone(), (6, -14), font),
-                            ))
-                            .map_err(err)?;
-                    }
+                let shown: Vec<_> = self
+                    .texts
+                    .iter()
+                    .filter(|(x, y, ..)| usable(*x, lx) && usable(*y, ly))
+                    .collect();
+                let at: Vec<_> = shown
+                    .iter()
+                    .map(|(x, y, t, _)| (chart.backend_coord(&(*x, *y)), t.chars().count()))
+                    .collect();
+                for ((x, y, t, c), dy) in shown.iter().zip(label_offsets(&at)) {
+                    let font = ("sans-serif", 13)
+                        .into_font()
+                        .color(&COLORS[*c % COLORS.len()]);
+                    chart
+                        .draw_series(std::iter::once(
+                            EmptyElement::at((*x, *y)) + Text::new(t.clone(), (6, dy), font),
+                        ))
+                        .map_err(err)?;
                 }
                 chart
                     .configure_series_labels()
@@ -487,4 +522,35 @@ pub fn deviation(got: &[f64], want: &[f64]) -> (f64, f64) {
     let max = d.iter().cloned().fold(0.0, f64::max);
     let rms = (d.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
     (max, rms)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{label_offsets, LABEL_H};
+
+    /// Labels of points close together are moved apart until no two overlap; a label
+    /// alone stays just above its point.
+    #[test]
+    fn labels_do_not_overlap() {
+        let at = [
+            ((100, 200), 8),
+            ((104, 203), 8),
+            ((102, 199), 5),
+            ((400, 200), 8),
+        ];
+        let dy = label_offsets(&at);
+        assert_eq!(dy[0], -LABEL_H);
+        assert_eq!(dy[3], -LABEL_H, "far from the others");
+        let boxes: Vec<_> = at
+            .iter()
+            .zip(&dy)
+            .map(|(&((x, y), n), &d)| (x + 6, x + 6 + 7 * n as i32, y + d, y + d + LABEL_H))
+            .collect();
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                let apart = a.1 <= b.0 || b.1 <= a.0 || a.3 <= b.2 || b.3 <= a.2;
+                assert!(apart, "{a:?} and {b:?} overlap");
+            }
+        }
+    }
 }
