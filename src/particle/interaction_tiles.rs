@@ -92,14 +92,29 @@ impl Cursors {
 
     fn window(&mut self, xs: &[i32], lo: i64, hi: i64) -> [(usize, usize); 3] {
         for r in 0..3 {
-            while self.lo[r] < self.ends[r] && (xs[self.lo[r]] as i64) < lo {
-                self.lo[r] += 1;
-            }
-            self.hi[r] = self.hi[r].max(self.lo[r]);
-            while self.hi[r] < self.ends[r] && xs[self.hi[r]] as i64 <= hi {
-                self.hi[r] += 1;
-            }
+            let end = self.ends[r];
+            self.lo[r] = skip_while(xs, self.lo[r], end, |x| x < lo);
+            self.hi[r] = skip_while(xs, self.hi[r].max(self.lo[r]), end, |x| x <= hi);
         }
         [0, 1, 2].map(|r| (self.lo[r], self.hi[r]))
     }
+}
+
+/// The first position from `at` up to `end` whose x fails `below` (a bound's test, which
+/// holds on a prefix of the sorted positions at..end): eight positions a test, counted
+/// without a branch (a cursor moves about seven positions a tile, and a branch per position
+/// missed at each stop).
+#[inline]
+fn skip_while(xs: &[i32], mut at: usize, end: usize, below: impl Fn(i64) -> bool) -> usize {
+    while at + 8 <= end {
+        let n = xs[at..at + 8].iter().filter(|&&x| below(x as i64)).count();
+        at += n;
+        if n < 8 {
+            return at;
+        }
+    }
+    while at < end && below(xs[at] as i64) {
+        at += 1;
+    }
+    at
 }
