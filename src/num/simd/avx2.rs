@@ -44,7 +44,7 @@ unsafe fn lzcnt(a: R) -> R {
     let zero = _mm256_setzero_si256();
     let top = _mm256_cmpeq_epi64(_mm256_srli_epi64::<32>(a), zero);
     let mut n = _mm256_andnot_si256(top, _mm256_set1_epi64x(32));
-    let mut x = _mm256_srlv_epi64(a, n);
+    let mut x = srlv(a, n);
     // x < 2^32 from here: the signed compares are exact.
     macro_rules! step {
         ($s:literal) => {
@@ -52,7 +52,7 @@ unsafe fn lzcnt(a: R) -> R {
                 gt(x, _mm256_set1_epi64x((1 << $s) - 1)),
                 _mm256_set1_epi64x($s),
             );
-            x = _mm256_srlv_epi64(x, k);
+            x = srlv(x, k);
             n = _mm256_add_epi64(n, k);
         };
     }
@@ -137,6 +137,26 @@ one_instruction!(
     "vpmuludq"
 );
 
+// The variable shifts too: through the intrinsics LLVM guards each with a compare and a
+// mask to keep "counts above 63 give 0", which the instruction already does (three
+// operations more per shift, seen in the AVX2 field's loop).
+one_instruction!(
+    "avx2",
+    R,
+    ymm_reg,
+    /// `_mm256_sllv_epi64(a, counts)` (vpsllvq: counts above 63 give 0).
+    sllv,
+    "vpsllvq"
+);
+one_instruction!(
+    "avx2",
+    R,
+    ymm_reg,
+    /// `_mm256_srlv_epi64(a, counts)` (vpsrlvq: counts above 63 give 0).
+    srlv,
+    "vpsrlvq"
+);
+
 /// The mask of four lanes from the low bits of `b`, as lanes of 32 bits (for maskload).
 #[inline(always)]
 unsafe fn mask32(b: u8) -> __m128i {
@@ -200,11 +220,11 @@ unsafe impl L8 for Avx2 {
     }
     #[inline(always)]
     fn sll(self, a: R, c: R) -> R {
-        avx2!(_mm256_sllv_epi64(a, c))
+        avx2!(sllv(a, c))
     }
     #[inline(always)]
     fn srl(self, a: R, c: R) -> R {
-        avx2!(_mm256_srlv_epi64(a, c))
+        avx2!(srlv(a, c))
     }
     #[inline(always)]
     fn sign(self, a: R) -> R {
