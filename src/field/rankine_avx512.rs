@@ -48,6 +48,8 @@ pub(crate) struct BySign {
     pub(crate) x: Vec<i64>,
     pub(crate) y: Vec<i64>,
     pub(crate) r2: Vec<i64>,
+    /// r2 + 1: `r2 <= R2` is `R2 + 1 > r2`, one compare on AVX2.
+    pub(crate) r2_next: Vec<i64>,
     pub(crate) inside: Vec<i64>,
     pub(crate) outside: Vec<i64>,
     pub(crate) omega: Vec<i64>,
@@ -116,6 +118,7 @@ impl Wide {
             &mut bs.x,
             &mut bs.y,
             &mut bs.r2,
+            &mut bs.r2_next,
             &mut bs.inside,
             &mut bs.outside,
             &mut bs.omega,
@@ -137,6 +140,7 @@ impl Wide {
             bs.x.push(x[k] as i64);
             bs.y.push(y[k] as i64);
             bs.r2.push(r2c);
+            bs.r2_next.push(r2c + 1);
             bs.inside.push(r2c * unit - unit);
             bs.outside.push((r2c + 1) * unit);
             bs.omega.push((om[k] as i64).abs());

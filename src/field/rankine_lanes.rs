@@ -8,12 +8,14 @@ use super::rankine_avx512::{BySign, Wide};
 use crate::num::recip::{SEED_AT, SEED_DROP};
 use crate::num::simd::{load_from, L8};
 
-/// `SEED_AT[i] + SEED_DROP[i] 2^32`: both entries of a segment (each below 2^31).
-const SEEDS: [i64; 32] = {
-    let mut t = [0i64; 32];
+/// `SEED_AT[i] + SEED_DROP[i] 2^32` at 32 + i: both entries of a segment (each below
+/// 2^31), indexed by the top six bits of the normalised n2 (whose top bit is set, so the
+/// first 32 entries are never read for a pair outside a core).
+const SEEDS: [i64; 64] = {
+    let mut t = [0i64; 64];
     let mut i = 0;
     while i < 32 {
-        t[i] = SEED_AT[i] as i64 | (SEED_DROP[i] as i64) << 32;
+        t[32 + i] = SEED_AT[i] as i64 | (SEED_DROP[i] as i64) << 32;
         i += 1;
     }
     t
@@ -31,15 +33,20 @@ pub(crate) fn tail_quotient<S: L8>(
     d: S::V,
 ) -> (S::V, S::M) {
     let lz = s.lzcnt_in(d, lz_low);
-    let dn = s.srli::<33>(s.sll(d, lz));
-    // Both seed entries in one lookup: the chord's start below, its drop above.
-    let seed = s.lookup64(&SEEDS, s.srli::<25>(dn));
+    let dl = s.sll(d, lz);
+    let dn = s.srli::<33>(dl);
+    // Both seed entries in one lookup, at dn's segment dn >> 25 = dl >> 58: the chord's
+    // start below, its drop above.
+    let seed = s.lookup_top6(&SEEDS, dl);
     let t = s.and(dn, s.splat((1 << 25) - 1));
     let drop = s.srli::<25>(s.mul_u32(s.srli::<32>(seed), t));
-    let v0 = s.sub(s.and(seed, s.splat(u32::MAX as i64)), drop);
-    // e v0 with e = dn + 1, as dn v0 + v0 (both below 2^32).
-    let ev0 = s.add(s.mul_u32(dn, v0), v0);
-    let err = s.sub(s.splat(1 << 61), ev0);
+    // Only the low dwords of v0 and v are read: both are below 2^31 and enter only 32x32
+    // products, and v0 + (c >> 31) keeps its low dword whatever the high ones. So the
+    // seed's upper dword (the drop) needs no clearing, and e v0 is one product (e = dn + 1
+    // <= 2^31).
+    let v0 = s.sub(seed, drop);
+    let e = s.add(dn, s.splat(1));
+    let err = s.sub(s.splat(1 << 61), s.mul_u32(e, v0));
     let c = s.mul_u32(v0, s.srli::<30>(err));
     let v = s.add(v0, s.srli::<31>(c));
     // sh - 1 = 93 - 2F - lz, with `sh_base` = 93 - 2F.
@@ -209,7 +216,7 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
     let n = v.x.len();
     assert!(
         v.y.len() == n
-            && v.r2.len() == n
+            && v.r2_next.len() == n
             && v.inside.len() == n
             && v.outside.len() == n
             && v.omega.len() == n
@@ -230,8 +237,8 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
             let n2 = s.add(dx2, dy2);
             // The rounded r2 decides, always: the AVX-512 kernel's shortcut by the core's
             // bounds costs a branch whose mask LLVM packs and unpacks on AVX2 (r2 <= R2 as
-            // r2 < R2 + 1: one compare).
-            let inside = s.gt(s.splat(v.r2[k] + 1), fr.rounded_r2(s, dx2, dy2));
+            // r2 < R2 + 1, a column of its own: one compare, of a broadcast from memory).
+            let inside = s.gt(s.splat(v.r2_next[k]), fr.rounded_r2(s, dx2, dy2));
             let (q, big) = tail_quotient(s, s.splat(v.gabs[k]), fr.sh_base, fr.lz_low, n2);
             let c = s.select(inside, s.splat(v.omega[k]), q);
             let rx = fr.round_lifted(s, s.mul_i32(c, dy), dy);

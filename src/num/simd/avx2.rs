@@ -254,11 +254,11 @@ unsafe impl L8 for Avx2 {
         avx2!(lzcnt_in2(a, b, low))
     }
     #[inline(always)]
-    fn lookup64(self, t: &[i64; 32], i: R) -> R {
-        // Indices below 32 by the mask, inside the table.
+    fn lookup_top6(self, t: &[i64; 64], x: R) -> R {
+        // Indices below 64 by the shift, inside the table.
         avx2!(_mm256_i64gather_epi64::<8>(
             t.as_ptr(),
-            _mm256_and_si256(i, _mm256_set1_epi64x(31))
+            _mm256_srli_epi64::<58>(x)
         ))
     }
     #[inline(always)]

@@ -95,8 +95,9 @@ pub unsafe trait L8: Copy {
     fn lzcnt_in2(self, a: Self::V, b: Self::V, low: u32) -> (Self::V, Self::V) {
         (self.lzcnt_in(a, low), self.lzcnt_in(b, low))
     }
-    /// `t[i & 31]` per lane.
-    fn lookup64(self, t: &[i64; 32], i: Self::V) -> Self::V;
+    /// `t[x >> 58]` per lane, x read as unsigned: a table indexed by the top six bits (an
+    /// index that needs no mask to stay inside).
+    fn lookup_top6(self, t: &[i64; 64], x: Self::V) -> Self::V;
     /// `v[j + k]` sign-extended in each lane k whose bit is set in `bits`, else 0.
     ///
     /// # Safety

@@ -197,10 +197,10 @@ unsafe impl L8 for Neon {
         each!(lzcnt, a)
     }
     #[inline(always)]
-    fn lookup64(self, t: &[i64; 32], i: [R; 2]) -> [R; 2] {
+    fn lookup_top6(self, t: &[i64; 64], x: [R; 2]) -> [R; 2] {
         let mut a = [0i64; 4];
-        self.store(i, &mut a);
-        self.load(&a.map(|i| t[(i & 31) as usize]))
+        self.store(x, &mut a);
+        self.load(&a.map(|x| t[(x as u64 >> 58) as usize]))
     }
     #[inline(always)]
     unsafe fn load_i32_masked(self, v: &[i32], j: usize, bits: u8) -> [R; 2] {

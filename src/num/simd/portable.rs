@@ -108,8 +108,8 @@ unsafe impl<const W: usize> L8 for Portable<W> {
         a.map(|a| a.leading_zeros() as i64)
     }
     #[inline(always)]
-    fn lookup64(self, t: &[i64; 32], i: [i64; W]) -> [i64; W] {
-        i.map(|i| t[(i & 31) as usize])
+    fn lookup_top6(self, t: &[i64; 64], x: [i64; W]) -> [i64; W] {
+        x.map(|x| t[(x as u64 >> 58) as usize])
     }
     #[inline(always)]
     unsafe fn load_i32_masked(self, v: &[i32], j: usize, bits: u8) -> [i64; W] {

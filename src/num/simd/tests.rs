@@ -44,7 +44,10 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
         ),
         to_array(
             s,
-            s.lookup64(&table.map(|t| (t as i64) << 20 ^ t as i64), va),
+            s.lookup_top6(
+                &std::array::from_fn(|k| (table[k % 32] as i64) << 20 ^ k as i64),
+                va,
+            ),
         ),
         // SAFETY: lanes of a 16-entry array from 4, then of a three-entry one with the
         // lanes from the fourth masked out (not read).

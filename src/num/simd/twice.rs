@@ -116,8 +116,8 @@ unsafe impl<S: L8> L8 for Twice<S> {
         [x, y]
     }
     #[inline(always)]
-    fn lookup64(self, t: &[i64; 32], i: Self::V) -> Self::V {
-        [self.0.lookup64(t, i[0]), self.0.lookup64(t, i[1])]
+    fn lookup_top6(self, t: &[i64; 64], x: Self::V) -> Self::V {
+        [self.0.lookup_top6(t, x[0]), self.0.lookup_top6(t, x[1])]
     }
     #[inline(always)]
     unsafe fn load_i32_masked(self, v: &[i32], j: usize, bits: u8) -> Self::V {
