@@ -238,7 +238,7 @@ fn tile_f<
     // positive one), which the sign tests read.
     let (xi, yi) = (both_dwords(s, xi), both_dwords(s, yi));
     let fr = Frame::new::<F>(s, c);
-    let (half, half_biased, lift, low) = (fr.half, fr.half_biased, fr.lift, fr.low);
+    let (half, half_biased, low) = (fr.half, fr.half_biased, fr.low);
     let (k, k1, cap) = (fr.k, fr.k1, fr.cap);
     let zero = s.splat(0);
     let (mut mh, mut mx, mut my) = (zero, zero, zero);
@@ -269,10 +269,11 @@ fn tile_f<
             unsafe { s.gather_low($t, cell, s.gt(cap, cell)) }
         }};
     }
-    // round_shr with the product's sign read off the other factor (the entry is >= 0).
-    macro_rules! round {
+    // round_shr with the product's sign read off the other factor (the entry is >= 0),
+    // lifted by BIAS >> F: the lifts come off the sums once, at the end.
+    macro_rules! round_lifted {
         ($g:expr, $t:expr, $ht:expr) => {
-            s.sub(s.srli::<F>(s.add(s.mul_i32($g, $t), $ht)), lift)
+            s.srli::<F>(s.add(s.mul_i32($g, $t), $ht))
         };
     }
     // SAFETY: the caller asserted every run and the tile within the positions, which all
@@ -303,13 +304,13 @@ fn tile_f<
             if HEAT {
                 let tj = s.splat_dwords(at!(c.ts, j));
                 let ht = if POS { half_biased } else { half_of!(tj) };
-                mh = s.add(mh, keep!($keep, round!(gather!(c.bell, cv), tj, ht)));
+                mh = s.add(mh, keep!($keep, round_lifted!(gather!(c.bell, cv), tj, ht)));
             }
             if FORCE {
                 let c1 = if SAME { cv } else { cell!(nh, nl, k1) };
                 let fk = gather!(c.force_t, c1);
-                mx = s.add(mx, keep!($keep, round!(fk, dx, half_of!(dx))));
-                my = s.add(my, keep!($keep, round!(fk, dy, half_of!(dy))));
+                mx = s.add(mx, keep!($keep, round_lifted!(fk, dx, half_of!(dx))));
+                my = s.add(my, keep!($keep, round_lifted!(fk, dy, half_of!(dy))));
             }
         }};
     }
@@ -321,6 +322,20 @@ fn tile_f<
     for j in t.t0..t.t0 + t.len {
         let m = s.mask(!(1u8 << (j - t.t0)));
         pair!(j, m);
+    }
+    // Each lane of the tile summed every candidate of the runs and the tile's others, each
+    // term lifted once (wrapping sums: taking the lifts off at the end is exact).
+    let runs: usize = t.runs.iter().map(|&(lo, hi)| hi - lo).sum();
+    let lift = BIAS >> F;
+    let lifted = s.sub(
+        s.splat(((runs + t.len) as i64).wrapping_mul(lift)),
+        s.keep(s.mask(bits), s.splat(lift)),
+    );
+    if HEAT {
+        mh = s.sub(mh, lifted);
+    }
+    if FORCE {
+        (mx, my) = (s.sub(mx, lifted), s.sub(my, lifted));
     }
     let mut out = [[0i64; 8]; 3];
     for (o, v) in out.iter_mut().zip([mh, mx, my]) {
