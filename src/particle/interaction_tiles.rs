@@ -6,9 +6,9 @@
 //! (`interaction::grid_sums`), but a lane's sums are its particle's whole sums: no term goes
 //! to a second particle, so there are no windows to merge and no sums across lanes, and the
 //! per-particle work of the half blocks (a kernel call per run, cursors per particle, the
-//! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k (one
-//! thread): 0.79 of the half blocks' time on AVX-512 and about 0.83 on AVX2
-//! (benches/README.md).
+//! lanes of partly used groups) becomes per-tile work. Measured on campfire_100k when they
+//! came (one thread): 0.79 of the half blocks' time on AVX-512 and about 0.83 on AVX2;
+//! cheaper since (benches/README.md has each change).
 //!
 //! Which candidates: a row of cells is sorted by x (`Grid::row_block`), so the candidates
 //! of a tile within w (a cell's width) of its first and last particle in x are one run per
