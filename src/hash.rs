@@ -36,22 +36,40 @@ impl StateHasher {
         self.h = (self.h ^ w).wrapping_mul(K).rotate_left(29) ^ (self.h >> 17);
     }
 
-    /// Bytes go into 64-bit words, little-endian, each word mixed when full. Fields of 4
-    /// and 8 bytes (every number, id and counter of the state) go in 4 at a time: the same
-    /// words as byte by byte, so the same hash, in a fraction of the time (the state is
-    /// hashed every step).
+    /// Bytes go into 64-bit words, little-endian, each word mixed when full. Eight bytes at
+    /// a time where the input has them: with r bytes already in the word, each eight
+    /// complete it and leave their last r in it, the same words as byte by byte, so the
+    /// same hash, in a fraction of the time (the state is hashed every step; long inputs
+    /// come from `write_all`). A last four go in at once where they fit the word.
     #[inline]
     pub fn write_bytes(&mut self, bytes: &[u8]) {
-        if bytes.len().is_multiple_of(4) {
-            for c in bytes.chunks_exact(4) {
-                self.write4([c[0], c[1], c[2], c[3]]);
+        self.len = self.len.wrapping_add(bytes.len() as u64);
+        let mut words = bytes.chunks_exact(8);
+        let word = |w: &[u8]| u64::from_le_bytes(w.try_into().expect("eight bytes"));
+        if self.nbuf == 0 {
+            for w in &mut words {
+                self.mix(word(w));
             }
-            return;
+        } else {
+            let s = 8 * self.nbuf;
+            for w in &mut words {
+                let w = word(w);
+                let full = self.buf | (w << s);
+                self.mix(full);
+                self.buf = w >> (64 - s);
+            }
         }
-        for &b in bytes {
+        let mut rest = words.remainder();
+        if rest.len() >= 4 && self.nbuf <= 4 {
+            self.push(
+                u32::from_le_bytes([rest[0], rest[1], rest[2], rest[3]]) as u64,
+                4,
+            );
+            rest = &rest[4..];
+        }
+        for &b in rest {
             self.push(b as u64, 1);
         }
-        self.len = self.len.wrapping_add(bytes.len() as u64);
     }
 
     /// `n` bytes (little-endian in `v`, n + nbuf <= 8 or a whole byte) into the word, which
@@ -105,6 +123,39 @@ impl StateHasher {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
+    }
+}
+
+/// Writes each item's `size` bytes (by `put`) through a 4 KB buffer: the same byte stream
+/// as one write per item, so the same hash and the same tape, but long writes, which the
+/// hasher takes a word at a time (one write per number was most of the time of hashing
+/// 10^5 particles every step).
+pub fn write_all<S: StateSink + ?Sized, T: Copy>(
+    out: &mut S,
+    items: &[T],
+    size: usize,
+    put: impl Fn(T, &mut [u8]),
+) {
+    const BUF: usize = 4096;
+    assert!((1..=BUF).contains(&size));
+    let mut buf = [0u8; BUF];
+    for chunk in items.chunks(BUF / size) {
+        for (k, &item) in chunk.iter().enumerate() {
+            put(item, &mut buf[k * size..(k + 1) * size]);
+        }
+        out.write_bytes(&buf[..chunk.len() * size]);
+    }
+}
+
+/// A sink that fills a slice from its start (for an item's bytes in `write_all`).
+pub struct SliceSink<'a>(pub &'a mut [u8]);
+
+impl StateSink for SliceSink<'_> {
+    fn write_bytes(&mut self, bytes: &[u8]) {
+        let rest = std::mem::take(&mut self.0);
+        let (head, tail) = rest.split_at_mut(bytes.len());
+        head.copy_from_slice(bytes);
+        self.0 = tail;
     }
 }
 
@@ -191,16 +242,20 @@ mod tests {
         let data: Vec<u8> = (0..200u32)
             .map(|i| (i.wrapping_mul(151) ^ (i >> 3)) as u8)
             .collect();
-        // Every split of the data into pieces of 1 to 13 bytes, in a fixed pseudo-random order.
+        // Splits of the data into pieces of 1 to 13 bytes and of 1 to 40 (whole words after
+        // any number of bytes in the word), in a fixed pseudo-random order.
         let mut seed = 7u32;
-        for n in [0, 1, 3, 7, 8, 9, 15, 16, 17, 63, 64, 65, 200] {
+        for (n, most) in [0, 1, 3, 7, 8, 9, 15, 16, 17, 63, 64, 65, 200]
+            .into_iter()
+            .flat_map(|n| [(n, 13), (n, 40)])
+        {
             let want = bytewise(&data[..n]);
             for _ in 0..20 {
                 let mut s = StateHasher::new();
                 let mut at = 0;
                 while at < n {
                     seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                    let k = (1 + (seed >> 16) % 13) as usize;
+                    let k = (1 + (seed >> 16) % most) as usize;
                     let end = (at + k).min(n);
                     s.write_bytes(&data[at..end]);
                     at = end;

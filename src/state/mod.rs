@@ -122,9 +122,9 @@ impl<N: Real> World<N> {
 
 pub fn hash_vec<N: Real, S: StateSink>(h: &mut S, v: &[N]) {
     h.write_len(v.len());
-    for x in v {
-        x.hash_bytes(h);
-    }
+    crate::hash::write_all(h, v, N::HASH_BYTES, |x, b| {
+        x.hash_bytes(&mut crate::hash::SliceSink(b))
+    });
 }
 
 /// Keeps the elements whose `keep` flag is set, in order (stable, so ids stay sorted). The

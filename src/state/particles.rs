@@ -1,5 +1,5 @@
 use super::{compact, hash_vec};
-use crate::hash::StateSink;
+use crate::hash::{write_all, StateSink};
 use crate::num::Real;
 
 /// Flame and smoke particles. `vx, vy` is the velocity computed in the last step: by eq. (6)
@@ -82,23 +82,18 @@ impl<N: Real> Particles<N> {
     }
 
     pub fn hash_into<S: StateSink>(&self, h: &mut S) {
+        // Each column in long writes (`write_all`): the bytes of one write per field.
         h.write_len(self.id.len());
-        for &id in &self.id {
-            h.write_u64(id);
-        }
+        write_all(h, &self.id, 8, |id, b| b.copy_from_slice(&id.to_le_bytes()));
         h.write_len(self.kind.len());
-        for &k in &self.kind {
-            h.write_u8(k as u8);
-        }
+        write_all(h, &self.kind, 1, |k, b| b[0] = k as u8);
         hash_vec(h, &self.x);
         hash_vec(h, &self.y);
         hash_vec(h, &self.vx);
         hash_vec(h, &self.vy);
         hash_vec(h, &self.temp);
         h.write_len(self.age.len());
-        for &a in &self.age {
-            h.write_u32(a);
-        }
+        write_all(h, &self.age, 4, |a, b| b.copy_from_slice(&a.to_le_bytes()));
     }
 }
 
