@@ -113,7 +113,7 @@ pub unsafe trait L8: Copy {
     ///
     /// # Safety
     /// `t` is not empty, and every lane of `m` holds an index i with i + 1 < t.len() (AVX2
-    /// reads the 8 bytes of t[i] and t[i + 1]).
+    /// reads the 8 bytes of `t[i]` and `t[i + 1]`).
     #[inline(always)]
     unsafe fn gather_low(self, t: &[i32], i: Self::V, m: Self::M) -> Self::V {
         // SAFETY: the lanes of m hold indices of t, the others 0, an index of t too.
