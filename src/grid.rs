@@ -44,12 +44,17 @@ pub struct Grid<N: Real> {
 /// Points per part of the counting sort, at least (fewer points: one part).
 const PART_MIN: usize = 8192;
 
+/// Parts of the counting sort at most (their slices live in arrays: no allocation in the
+/// step).
+const MAX_PARTS: usize = 16;
+
 /// A cell's runs in the parts of the counting sort: part k's points of cell c are
 /// `x[k][a..b]` and `i[k][a..b]` for (a, b) = `run(k, c)`; parts cover consecutive ranges of
 /// indices, so the runs in part order are the cell's points in index order.
 struct Filled<'a, N> {
-    x: Vec<&'a [N]>,
-    i: Vec<&'a [u32]>,
+    parts: usize,
+    x: [&'a [N]; MAX_PARTS],
+    i: [&'a [u32]; MAX_PARTS],
     /// Part k's cell ends: `ends[k * cells + c]`.
     ends: &'a [u32],
     cells: usize,
@@ -109,28 +114,31 @@ impl<N: Real> Grid<N> {
     /// chunks, a stable counting sort of the points with their x (one part per thread), then
     /// the sort within each cell into `order`, cells in parallel.
     pub fn build(&mut self, xs: &[N], ys: &[N]) {
-        let parts = rayon::current_num_threads().min(xs.len() / PART_MIN).max(1);
+        let parts = rayon::current_num_threads()
+            .min(xs.len() / PART_MIN)
+            .clamp(1, MAX_PARTS);
         self.build_in_parts(xs, ys, parts);
     }
 
     /// `build` with the counting sort in `parts` parts: the same order for any number (a
     /// stable sort's output is unique), which only the time depends on.
     fn build_in_parts(&mut self, xs: &[N], ys: &[N], parts: usize) {
+        assert!((1..=MAX_PARTS).contains(&parts));
         self.clamped = self.find_cells(xs, ys);
         let cells = (self.nx * self.ny) as usize;
-        let bounds: Vec<usize> = (0..=parts).map(|k| k * xs.len() / parts).collect();
-        self.fill_parts(xs, &bounds, cells);
+        let mut bounds = [xs.len(); MAX_PARTS + 1];
+        for (k, b) in bounds[..=parts].iter_mut().enumerate() {
+            *b = k * xs.len() / parts;
+        }
+        let bounds = &bounds[..=parts];
+        self.fill_parts(xs, bounds, cells);
         self.sum_parts(parts, cells);
         self.order.resize(xs.len(), 0);
+        let range = |k: usize| bounds[k.min(parts)]..bounds[(k + 1).min(parts)];
         let filled = Filled {
-            x: bounds
-                .windows(2)
-                .map(|b| &self.fill_x[b[0]..b[1]])
-                .collect(),
-            i: bounds
-                .windows(2)
-                .map(|b| &self.fill_i[b[0]..b[1]])
-                .collect(),
+            parts,
+            x: std::array::from_fn(|k| &self.fill_x[range(k)]),
+            i: std::array::from_fn(|k| &self.fill_i[range(k)]),
             ends: &self.part_end,
             cells,
         };
@@ -171,38 +179,12 @@ impl<N: Real> Grid<N> {
         self.fill_i.resize(n, 0);
         self.part_end.clear();
         self.part_end.resize((bounds.len() - 1) * cells, 0);
-        let mut fx = &mut self.fill_x[..];
-        let mut fi = &mut self.fill_i[..];
-        let mut shares = Vec::with_capacity(bounds.len() - 1);
-        for (b, ends) in bounds
-            .windows(2)
-            .zip(self.part_end.chunks_mut(cells.max(1)))
-        {
-            let (x, rest_x) = std::mem::take(&mut fx).split_at_mut(b[1] - b[0]);
-            let (i, rest_i) = std::mem::take(&mut fi).split_at_mut(b[1] - b[0]);
-            (fx, fi) = (rest_x, rest_i);
-            shares.push((b[0], x, i, ends));
-        }
-        let cell_of = &self.cell_of[..];
-        shares.into_par_iter().for_each(|(from, x, i, cursor)| {
-            let part = &cell_of[from..from + x.len()];
-            // Counts one cell on (cursor[c] becomes the start of c + 1), the running sum,
-            // then each point at its cell's cursor, which ends at the cell's end.
-            for &c in part {
-                if (c as usize + 1) < cells {
-                    cursor[c as usize + 1] += 1;
-                }
-            }
-            for c in 1..cells {
-                cursor[c] += cursor[c - 1];
-            }
-            for (k, &c) in part.iter().enumerate() {
-                let at = &mut cursor[c as usize];
-                x[*at as usize] = xs[from + k];
-                i[*at as usize] = (from + k) as u32;
-                *at += 1;
-            }
-        });
+        let shares = (
+            &mut self.fill_x[..],
+            &mut self.fill_i[..],
+            &mut self.part_end[..],
+        );
+        fill_shares(xs, &self.cell_of, bounds, shares, cells);
     }
 
     /// `start` from the parts' cell ends: each cell's count summed over the parts, then their
@@ -360,15 +342,15 @@ fn sort_cells<N: Real>(
     for c in c0..c1 {
         let (a, b) = (start[c] as usize - base, start[c + 1] as usize - base);
         let out = &mut order[a..b];
-        if let [x] = &filled.x[..] {
+        if filled.parts == 1 {
             // One part: the cell's points lie together.
             let (a, b) = filled.run(0, c);
-            sort_cell(xs, &x[a..b], &filled.i[0][a..b], out);
+            sort_cell(xs, &filled.x[0][a..b], &filled.i[0][a..b], out);
             continue;
         }
         // The cell's runs of every part, in part order (so in index order).
         let mut k = 0;
-        for part in 0..filled.x.len() {
+        for part in 0..filled.parts {
             let (a, b) = filled.run(part, c);
             let m = b - a;
             if out.len() <= RANK_MAX {
@@ -394,6 +376,48 @@ fn sort_cell<N: Real>(xs: &[N], cx: &[N], is: &[u32], out: &mut [u32]) {
     } else {
         out.copy_from_slice(is);
         sort_by_key_of(xs, out);
+    }
+}
+
+/// `Grid::fill_parts` for the parts between `bounds` (their shares of the scratch and of
+/// the cell ends given), halves of the parts to rayon's two sides.
+fn fill_shares<N: Real>(
+    xs: &[N],
+    cell_of: &[u32],
+    bounds: &[usize],
+    (x, i, ends): (&mut [N], &mut [u32], &mut [u32]),
+    cells: usize,
+) {
+    let parts = bounds.len() - 1;
+    if parts > 1 {
+        let mid = parts / 2;
+        let split = bounds[mid] - bounds[0];
+        let ((xl, xr), (il, ir)) = (x.split_at_mut(split), i.split_at_mut(split));
+        let (el, er) = ends.split_at_mut(mid * cells);
+        rayon::join(
+            || fill_shares(xs, cell_of, &bounds[..=mid], (xl, il, el), cells),
+            || fill_shares(xs, cell_of, &bounds[mid..], (xr, ir, er), cells),
+        );
+        return;
+    }
+    let from = bounds[0];
+    let part = &cell_of[from..bounds[1]];
+    // Counts one cell on (cursor[c] becomes the start of c + 1), the running sum, then each
+    // point at its cell's cursor, which ends at the cell's end.
+    let cursor = ends;
+    for &c in part {
+        if (c as usize + 1) < cells {
+            cursor[c as usize + 1] += 1;
+        }
+    }
+    for c in 1..cells {
+        cursor[c] += cursor[c - 1];
+    }
+    for (k, &c) in part.iter().enumerate() {
+        let at = &mut cursor[c as usize];
+        x[*at as usize] = xs[from + k];
+        i[*at as usize] = (from + k) as u32;
+        *at += 1;
     }
 }
 
