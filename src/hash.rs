@@ -86,25 +86,11 @@ impl StateHasher {
         }
     }
 
-    /// Four bytes: at once when they fit the word (nbuf is 0 or 4 for any state made of
-    /// 4- and 8-byte fields), else a byte at a time; the same words either way.
-    #[inline]
-    fn write4(&mut self, v: [u8; 4]) {
-        if self.nbuf <= 4 {
-            self.push(u32::from_le_bytes(v) as u64, 4);
-        } else {
-            for b in v {
-                self.push(b as u64, 1);
-            }
-        }
-        self.len = self.len.wrapping_add(4);
-    }
-
     pub fn write_u64(&mut self, v: u64) {
         self.write_bytes(&v.to_le_bytes());
     }
     pub fn write_u32(&mut self, v: u32) {
-        self.write4(v.to_le_bytes());
+        self.write_bytes(&v.to_le_bytes());
     }
     pub fn write_u8(&mut self, v: u8) {
         self.write_bytes(&[v]);

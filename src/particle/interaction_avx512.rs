@@ -106,7 +106,7 @@ fn extent(v: &[i32]) -> (i32, i32) {
         return (0, 0);
     }
     let both = |a: (i32, i32), b: (i32, i32)| (a.0.min(b.0), a.1.max(b.1));
-    v.par_chunks(4096)
+    v.par_chunks(super::interaction::CHUNK)
         .map(|c| c.iter().fold((i32::MAX, i32::MIN), |e, &x| both(e, (x, x))))
         .reduce(|| (i32::MAX, i32::MIN), both)
 }
