@@ -235,7 +235,7 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
 pub(crate) mod imp {
     use super::Wide;
     use crate::num::lanes::{mul_i32, mul_u32, round_shr, shl_var, shr_var};
-    use crate::num::recip::{SEED_AT, SEED_DROP};
+    use crate::num::recip::{SEED_DROP, SEED_FROM_DN};
     use std::arch::x86_64::*;
 
     /// The seed tables of `num::recip` in registers: each as two halves of 16 dwords.
@@ -259,21 +259,15 @@ pub(crate) mod imp {
                 }
             };
             Seeds {
-                at: halves(&SEED_AT),
+                at: halves(&SEED_FROM_DN),
                 drop: halves(&SEED_DROP),
             }
         }
     }
 
-    /// A 32-entry table read per lane by index (< 32, in each qword's low dword): dword
-    /// lookups with the odd (upper) dwords zeroed, leaving the entry in each qword.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn lookup((lo, hi): (__m512i, __m512i), idx: __m512i) -> __m512i {
-        _mm512_maskz_permutex2var_epi32(0x5555, lo, idx, hi)
-    }
-
-    /// `lookup` with the upper dwords left as they fall (for an operand only multiplied).
+    /// A 32-entry table read per lane by index (below 32, in each qword's low dword): the
+    /// entry in the low dword, the upper dword as it falls (for an operand whose low dword
+    /// alone is read).
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn lookup_low((lo, hi): (__m512i, __m512i), idx: __m512i) -> __m512i {
@@ -292,23 +286,48 @@ pub(crate) mod imp {
         two_f: __m512i,
         d: __m512i,
     ) -> (__m512i, __mmask8) {
+        let sh_base = _mm512_sub_epi64(_mm512_set1_epi64(93), two_f);
+        tail_finish(g, sh_base, tail_seed(seeds, d))
+    }
+
+    /// What `tail_seed` hands to `tail_finish`: lz and dn of `num::recip`, and the seed v0
+    /// in each low dword (the upper dwords are not v0's: only the low ones are read).
+    #[derive(Clone, Copy)]
+    pub(crate) struct Seeded {
+        lz: __m512i,
+        dn: __m512i,
+        v0: __m512i,
+    }
+
+    /// The first half of `tail_quotient`, which needs only d: the normalisation and the
+    /// seed (steps 1 and 2 of `num::recip`). A kernel can issue it a pair ahead.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn tail_seed(seeds: Seeds, d: __m512i) -> Seeded {
         let lz = _mm512_lzcnt_epi64(d);
         let dn = _mm512_srli_epi64::<33>(shl_var(d, lz));
         // The segment: dn >> 25 lies in [32, 64), and the permutes read only an index's low
-        // five bits, which are the segment's (no mask needed; the upper dword is 0).
+        // five bits, which are the segment's. Only the low dwords of the entries enter what
+        // follows (products of low dwords, and v0's low dword is v0), so neither lookup
+        // clears the upper ones, and the seed is taken from the whole dn (`SEED_FROM_DN`).
         let idx = _mm512_srli_epi64::<25>(dn);
-        let t = _mm512_and_si512(dn, _mm512_set1_epi64((1 << 25) - 1));
-        // The drop is only multiplied (its low dwords): no need to clear the others.
-        let drop = _mm512_srli_epi64::<25>(mul_u32(lookup_low(seeds.drop, idx), t));
-        let v0 = _mm512_sub_epi64(lookup(seeds.at, idx), drop);
-        // Unsigned: the seed is below 2^61 / e. e v0 as dn v0 + v0 (else LLVM splits the
-        // 32x32 product of dn + 1 into two).
-        let ev0 = _mm512_add_epi64(mul_u32(dn, v0), v0);
+        let drop = _mm512_srli_epi64::<25>(mul_u32(lookup_low(seeds.drop, idx), dn));
+        let v0 = _mm512_sub_epi64(lookup_low(seeds.at, idx), drop);
+        Seeded { lz, dn, v0 }
+    }
+
+    /// The rest of `tail_quotient` (steps 3 and 4), with `sh_base` = 93 - 2F.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512cd,avx512vl")]
+    pub(crate) fn tail_finish(g: __m512i, sh_base: __m512i, s: Seeded) -> (__m512i, __mmask8) {
+        let Seeded { lz, dn, v0 } = s;
+        // Unsigned: the seed is below 2^61 / e, and e = dn + 1 <= 2^31 fits the low dword.
+        let ev0 = mul_u32(_mm512_add_epi64(dn, _mm512_set1_epi64(1)), v0);
         let err = _mm512_sub_epi64(_mm512_set1_epi64(1 << 61), ev0);
         let c = mul_u32(v0, _mm512_srli_epi64::<30>(err));
         let v = _mm512_add_epi64(v0, _mm512_srli_epi64::<31>(c));
         // sh - 1 = 93 - 2F - lz.
-        let sh1 = _mm512_sub_epi64(_mm512_sub_epi64(_mm512_set1_epi64(93), two_f), lz);
+        let sh1 = _mm512_sub_epi64(sh_base, lz);
         let p = shr_var(mul_u32(g, v), sh1);
         let q = _mm512_srli_epi64::<1>(_mm512_add_epi64(p, _mm512_set1_epi64(1)));
         let big = _mm512_cmpgt_epu64_mask(q, _mm512_set1_epi64(i32::MAX as i64));
@@ -452,33 +471,50 @@ pub(crate) mod imp {
         let (mut ax, mut ay) = (zero, zero);
         let mut bad: __mmask8 = 0;
         let one = _mm512_set1_epi64(1);
+        let sh_base = _mm512_sub_epi64(_mm512_set1_epi64(93), two_f);
         let half_of =
             |d: __m512i| _mm512_mask_sub_epi64(half, _mm512_cmplt_epi64_mask(d, zero), half, one);
         for (range, negative) in [(0..v.positive, false), (v.positive..n, true)] {
             // Σ round(|c| dy) and Σ round(|c| dx) over the group; its sign comes last.
             let (mut sx, mut sy) = (zero, zero);
-            for k in range {
+            if range.is_empty() {
+                continue;
+            }
+            // The pair's first half: offsets, the core test, the tail's seed.
+            let first = |k: usize| {
                 let dx = _mm512_sub_epi64(pxv, _mm512_set1_epi64(v.x[k]));
                 let dy = _mm512_sub_epi64(pyv, _mm512_set1_epi64(v.y[k]));
                 let dx2 = mul_i32(dx, dx);
                 let dy2 = mul_i32(dy, dy);
                 let n2 = _mm512_add_epi64(dx2, dy2);
-                let mut inside = _mm512_cmple_epi64_mask(n2, _mm512_set1_epi64(v.inside[k]));
-                let outside = _mm512_cmpge_epi64_mask(n2, _mm512_set1_epi64(v.outside[k]));
-                if inside | outside != 0xff {
-                    // A point near the core's edge: the rounded r2 decides.
+                // The tail's lanes: those beyond the core's inner bound, unless one lies
+                // short of its outer bound (near the core's edge), where the rounded r2
+                // decides. Both as masks of what to look at, so one test decides.
+                let mut tail = _mm512_cmpgt_epi64_mask(n2, _mm512_set1_epi64(v.inside[k]));
+                let edge = _mm512_mask_cmplt_epi64_mask(tail, n2, _mm512_set1_epi64(v.outside[k]));
+                if edge != 0 {
                     let r2 = rounded_r2(dx2, dy2, half, f);
-                    inside = _mm512_cmple_epi64_mask(r2, _mm512_set1_epi64(v.r2[k]));
+                    tail = _mm512_cmpgt_epi64_mask(r2, _mm512_set1_epi64(v.r2[k]));
                 }
-                let (q, big) = tail_quotient(seeds, _mm512_set1_epi64(v.gabs[k]), two_f, n2);
-                let c = _mm512_mask_blend_epi64(inside, q, _mm512_set1_epi64(v.omega[k]));
+                (dx, dy, tail, tail_seed(seeds, n2))
+            };
+            // Software-pipelined: the first half of pair k + 1 is issued before the second
+            // half of pair k, so the second half's operands are ready when it issues and
+            // fewer operations wait in the scheduler for the long chain of products.
+            let last = range.end - 1;
+            let mut next = first(range.start);
+            for k in range {
+                let (dx, dy, tail, seeded) = next;
+                next = first((k + 1).min(last));
+                let (q, big) = tail_finish(_mm512_set1_epi64(v.gabs[k]), sh_base, seeded);
+                let c = _mm512_mask_blend_epi64(tail, _mm512_set1_epi64(v.omega[k]), q);
                 // round_shr with the sign of c d read off d (c >= 0; with c = 0 the
                 // product's rounding is 0 either way): a compare, not a shift of the product.
                 let rx = _mm512_srav_epi64(_mm512_add_epi64(mul_i32(c, dy), half_of(dy)), f);
                 let ry = _mm512_srav_epi64(_mm512_add_epi64(mul_i32(c, dx), half_of(dx)), f);
                 if CHECK {
                     let wide = _mm512_max_epi64(_mm512_abs_epi64(rx), _mm512_abs_epi64(ry));
-                    bad |= (big & !inside) | _mm512_cmpgt_epi64_mask(wide, max);
+                    bad |= (big & tail) | _mm512_cmpgt_epi64_mask(wide, max);
                 }
                 sx = _mm512_add_epi64(sx, rx);
                 sy = _mm512_add_epi64(sy, ry);

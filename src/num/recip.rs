@@ -27,6 +27,21 @@ const SEGMENTS: usize = 32;
 pub const SEED_AT: [i32; SEGMENTS] = seed().0;
 pub const SEED_DROP: [i32; SEGMENTS] = seed().1;
 
+/// `SEED_AT[i] + SEED_DROP[i] (32 + i)` modulo 2^32: the seed from the whole dn rather than
+/// its low 25 bits. With dn = (32 + i) 2^25 + t, floor(SEED_DROP[i] dn / 2^25) is
+/// SEED_DROP[i] (32 + i) + floor(SEED_DROP[i] t / 2^25), so v0 = `SEED_FROM_DN[i]` -
+/// floor(SEED_DROP[i] dn / 2^25) modulo 2^32, which is v0 itself (below 2^31): for the
+/// vector kernels, which read only the low 32 bits of v0 and spare the mask of t.
+pub const SEED_FROM_DN: [i32; SEGMENTS] = {
+    let mut t = [0i32; SEGMENTS];
+    let mut i = 0;
+    while i < SEGMENTS {
+        t[i] = (SEED_AT[i] as i64 + SEED_DROP[i] as i64 * (32 + i as i64)) as u32 as i32;
+        i += 1;
+    }
+    t
+};
+
 const fn seed() -> ([i32; SEGMENTS], [i32; SEGMENTS]) {
     let (mut at, mut drop) = ([0i32; SEGMENTS], [0i32; SEGMENTS]);
     let one = 1u64 << 61;
@@ -136,6 +151,23 @@ mod tests {
         assert!(worst <= 1 << 6, "worst relative error {worst} / 2^30");
         // A better bound than claimed would mean the test does not look.
         assert!(worst > 1, "worst {worst}");
+    }
+
+    /// The seed from the whole dn (`SEED_FROM_DN`, as the vector kernels take it) is the
+    /// seed of the rule in its low 32 bits, for every segment at its ends and inside it.
+    #[test]
+    fn seed_from_dn_is_the_seed_modulo_2_pow_32() {
+        let mut next = inputs();
+        for i in 0..SEGMENTS {
+            let ts = [0u64, 1, (1 << 24) - 1, 1 << 24, (1 << 25) - 1];
+            for t in ts.into_iter().chain((0..2000).map(|_| next() >> 39)) {
+                let dn = ((32 + i as u64) << 25) | t;
+                let v0 = SEED_AT[i] as u64 - ((SEED_DROP[i] as u64 * t) >> 25);
+                let from_dn =
+                    (SEED_FROM_DN[i] as u32 as u64).wrapping_sub((SEED_DROP[i] as u64 * dn) >> 25);
+                assert_eq!(from_dn as u32 as u64, v0, "segment {i}, t = {t}");
+            }
+        }
     }
 
     /// k against the exactly rounded quotient floor((g 2^2F + floor(n2/2)) / n2): never
