@@ -5,17 +5,18 @@
 //! scalar rules where a lane would saturate. See `rankine_avx512` for each rule's reasons.
 
 use super::rankine_avx512::{BySign, Wide};
-use crate::num::recip::{SEED_AT, SEED_DROP};
+use crate::num::recip::{SEED_DROP, SEED_FROM_DN};
 use crate::num::simd::{load_from, L8};
 
-/// `SEED_AT[i] + SEED_DROP[i] 2^32` at 32 + i: both entries of a segment (each below
-/// 2^31), indexed by the top six bits of the normalised n2 (whose top bit is set, so the
-/// first 32 entries are never read for a pair outside a core).
+/// `SEED_FROM_DN[i] + SEED_DROP[i] 2^32` at 32 + i: both entries of a segment (the seed
+/// from the whole dn, and the drop, below 2^31), indexed by the top six bits of the
+/// normalised n2 (whose top bit is set, so the first 32 entries are never read for a pair
+/// outside a core).
 const SEEDS: [i64; 64] = {
     let mut t = [0i64; 64];
     let mut i = 0;
     while i < 32 {
-        t[32 + i] = SEED_AT[i] as i64 | (SEED_DROP[i] as i64) << 32;
+        t[32 + i] = SEED_FROM_DN[i] as u32 as i64 | (SEED_DROP[i] as i64) << 32;
         i += 1;
     }
     t
@@ -32,24 +33,47 @@ pub(crate) fn tail_quotient<S: L8>(
     lz_low: u32,
     d: S::V,
 ) -> (S::V, S::M) {
+    tail_finish(s, g, sh_base, tail_seed(s, lz_low, d))
+}
+
+/// What `tail_seed` hands to `tail_finish`: lz and dn of `num::recip`, and the seed v0 in
+/// each low dword (the upper dwords are not v0's: only the low ones are read).
+#[derive(Clone, Copy)]
+pub(crate) struct Seeded<V> {
+    lz: V,
+    dn: V,
+    v0: V,
+}
+
+/// The first half of `tail_quotient`, which needs only d: the normalisation and the seed
+/// (steps 1 and 2 of `num::recip`). A kernel can issue it a pair ahead.
+#[inline(always)]
+pub(crate) fn tail_seed<S: L8>(s: S, lz_low: u32, d: S::V) -> Seeded<S::V> {
     let lz = s.lzcnt_in(d, lz_low);
     let dl = s.sll(d, lz);
     let dn = s.srli::<33>(dl);
-    // Both seed entries in one lookup, at dn's segment dn >> 25 = dl >> 58: the chord's
-    // start below, its drop above.
+    // Both seed entries in one lookup, at dn's segment dn >> 25 = dl >> 58: the seed from
+    // the whole dn below (`num::recip::SEED_FROM_DN`: v0 in the low dword, no mask of dn),
+    // its drop above.
     let seed = s.lookup_top6(&SEEDS, dl);
-    let t = s.and(dn, s.splat((1 << 25) - 1));
-    let drop = s.srli::<25>(s.mul_u32(s.srli::<32>(seed), t));
+    let drop = s.srli::<25>(s.mul_u32(s.srli::<32>(seed), dn));
     // Only the low dwords of v0 and v are read: both are below 2^31 and enter only 32x32
     // products, and v0 + (c >> 31) keeps its low dword whatever the high ones. So the
     // seed's upper dword (the drop) needs no clearing, and e v0 is one product (e = dn + 1
     // <= 2^31).
     let v0 = s.sub(seed, drop);
+    Seeded { lz, dn, v0 }
+}
+
+/// The rest of `tail_quotient` (steps 3 and 4), with `sh_base` = 93 - 2F.
+#[inline(always)]
+pub(crate) fn tail_finish<S: L8>(s: S, g: S::V, sh_base: S::V, t: Seeded<S::V>) -> (S::V, S::M) {
+    let Seeded { lz, dn, v0 } = t;
     let e = s.add(dn, s.splat(1));
     let err = s.sub(s.splat(1 << 61), s.mul_u32(e, v0));
     let c = s.mul_u32(v0, s.srli::<30>(err));
     let v = s.add(v0, s.srli::<31>(c));
-    // sh - 1 = 93 - 2F - lz, with `sh_base` = 93 - 2F.
+    // sh - 1 = 93 - 2F - lz.
     let sh1 = s.sub(sh_base, lz);
     let p = s.srl(s.mul_u32(g, v), sh1);
     let q = s.srli::<1>(s.add(p, s.splat(1)));
@@ -230,16 +254,32 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
         // at the end); its sign comes last.
         let lifted = (range.len() as i64).wrapping_mul(fr.lift);
         let (mut sx, mut sy) = (fr.zero, fr.zero);
+        if range.is_empty() {
+            continue;
+        }
+        // The pair's first half: offsets, the core test, the tail's seed. A macro, not a
+        // closure (see `sum_f`).
+        macro_rules! first {
+            ($k:expr) => {{
+                let k = $k;
+                let dx = s.sub(pxv, s.splat(v.x[k]));
+                let dy = s.sub(pyv, s.splat(v.y[k]));
+                let (dx2, dy2) = (s.mul_i32(dx, dx), s.mul_i32(dy, dy));
+                // The rounded r2 decides, always: the AVX-512 kernel's shortcut by the
+                // core's bounds costs a branch whose mask LLVM packs and unpacks on AVX2
+                // (r2 <= R2 as r2 < R2 + 1, a column of its own: one compare, of a
+                // broadcast from memory).
+                let inside = s.gt(s.splat(v.r2_next[k]), fr.rounded_r2(s, dx2, dy2));
+                (dx, dy, inside, tail_seed(s, fr.lz_low, s.add(dx2, dy2)))
+            }};
+        }
+        // Software-pipelined as in `rankine_avx512::imp::sum_block`.
+        let last = range.end - 1;
+        let mut next = first!(range.start);
         for k in range {
-            let dx = s.sub(pxv, s.splat(v.x[k]));
-            let dy = s.sub(pyv, s.splat(v.y[k]));
-            let (dx2, dy2) = (s.mul_i32(dx, dx), s.mul_i32(dy, dy));
-            let n2 = s.add(dx2, dy2);
-            // The rounded r2 decides, always: the AVX-512 kernel's shortcut by the core's
-            // bounds costs a branch whose mask LLVM packs and unpacks on AVX2 (r2 <= R2 as
-            // r2 < R2 + 1, a column of its own: one compare, of a broadcast from memory).
-            let inside = s.gt(s.splat(v.r2_next[k]), fr.rounded_r2(s, dx2, dy2));
-            let (q, big) = tail_quotient(s, s.splat(v.gabs[k]), fr.sh_base, fr.lz_low, n2);
+            let (dx, dy, inside, seeded) = next;
+            next = first!((k + 1).min(last));
+            let (q, big) = tail_finish(s, s.splat(v.gabs[k]), fr.sh_base, seeded);
             let c = s.select(inside, s.splat(v.omega[k]), q);
             let rx = fr.round_lifted(s, s.mul_i32(c, dy), dy);
             let ry = fr.round_lifted(s, s.mul_i32(c, dx), dx);
