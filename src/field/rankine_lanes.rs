@@ -270,6 +270,8 @@ fn sum_lanes<S: L8, const CHECK: bool, const F: i32>(
                 // (r2 <= R2 as r2 < R2 + 1, a column of its own: one compare, of a
                 // broadcast from memory).
                 let inside = s.gt(s.splat(v.r2_next[k]), fr.rounded_r2(s, dx2, dy2));
+                // Carried to the next iteration: a whole register (see `L8::opaque`).
+                let inside = s.opaque(inside);
                 (dx, dy, inside, tail_seed(s, fr.lz_low, s.add(dx2, dy2)))
             }};
         }

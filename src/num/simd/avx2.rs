@@ -27,6 +27,21 @@ macro_rules! avx2 {
     };
 }
 
+/// `L8::opaque`: the register named in an empty `asm!`, so LLVM cannot see what it holds.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn opaque(mut a: R) -> R {
+    // SAFETY: no instruction; the register is only named (in a comment).
+    unsafe {
+        std::arch::asm!(
+            "/* {a} */",
+            a = inout(ymm_reg) a,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    a
+}
+
 #[inline(always)]
 unsafe fn gt(a: R, b: R) -> R {
     _mm256_cmpgt_epi64(a, b)
@@ -327,6 +342,10 @@ unsafe impl L8 for Avx2 {
     #[inline(always)]
     fn any(self, a: R) -> bool {
         avx2!(_mm256_testz_si256(a, a) == 0)
+    }
+    #[inline(always)]
+    fn opaque(self, a: R) -> R {
+        avx2!(opaque(a))
     }
     #[inline(always)]
     fn all(self, a: R) -> bool {

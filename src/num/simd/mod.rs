@@ -148,6 +148,14 @@ pub unsafe trait L8: Copy {
     fn not(self, a: Self::M) -> Self::M;
     fn any(self, a: Self::M) -> bool;
     fn all(self, a: Self::M) -> bool;
+    /// `a` itself, which the compiler may not look into (on AVX2 an empty `asm!`): a mask
+    /// carried from one iteration of a loop to the next then stays a whole register, where
+    /// LLVM would narrow it to a vector of booleans and widen it again on use (five
+    /// operations a register on AVX2, seen in the field kernel's code).
+    #[inline(always)]
+    fn opaque(self, a: Self::M) -> Self::M {
+        a
+    }
 }
 
 /// The lanes of `v[k..k + N]`, zero past the slice's end.

@@ -81,6 +81,7 @@ fn ops<S: L8>(s: S, a: &[i64; 8], b: &[i64; 8], c: &[i64; 8], bits: u8) -> Vec<[
         m(s.and_m(ma, mb)),
         m(s.andnot(ma, mb)),
         m(s.not(ma)),
+        m(s.opaque(ma)),
         [
             s.any(ma) as i64,
             s.all(ma) as i64,

@@ -195,6 +195,10 @@ unsafe impl<S: L8> L8 for Twice<S> {
         self.0.any(self.0.or(a[0], a[1]))
     }
     #[inline(always)]
+    fn opaque(self, a: Self::M) -> Self::M {
+        both!(self.0, opaque, a)
+    }
+    #[inline(always)]
     fn all(self, a: Self::M) -> bool {
         self.0.all(self.0.and_m(a[0], a[1]))
     }
