@@ -265,9 +265,9 @@ pub(crate) mod imp {
         }
     }
 
-    /// A 32-entry table read per lane by index (below 32, in each qword's low dword): the
-    /// entry in the low dword, the upper dword as it falls (for an operand whose low dword
-    /// alone is read).
+    /// A 32-entry table read per lane by the low five bits of each qword's low dword (the
+    /// permute reads no more of an index): the entry in the low dword, the upper dword as
+    /// it falls (for an operand whose low dword alone is read).
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn lookup_low((lo, hi): (__m512i, __m512i), idx: __m512i) -> __m512i {
@@ -412,7 +412,7 @@ pub(crate) mod imp {
             let dy2 = mul_i32(dy, dy);
             let r2 = rounded_r2(dx2, dy2, half, f);
             let inside = _mm512_cmple_epi64_mask(r2, ld(&w.r2));
-            // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(2F-1) there.
+            // The tail: k = round(|Γ| 2^2F / n2), signed by Γ; n2 >= 2^(F-1) there.
             let n2 = _mm512_add_epi64(dx2, dy2);
             let (q, big) = tail_quotient(seeds, ld(&w.gabs), two_f, n2);
             let gneg = _mm512_cmplt_epi64_mask(ld(&w.gamma), zero);
@@ -645,7 +645,7 @@ mod tests {
     }
 
     /// The kernel's tail quotient against the scalar rule (`num::recip`) over the inputs
-    /// the kernel gives it: g up to 2^31, d from 2^(2F-1) (just outside a core) to
+    /// the kernel gives it: g up to 2^31, d from 2^(F-1) (just outside the smallest core) to
     /// 2^(2F+13) (the coordinate bound), with the flag exactly where k reaches 2^31.
     #[cfg(target_arch = "x86_64")]
     #[test]
@@ -663,14 +663,15 @@ mod tests {
             s
         };
         for frac in [8u32, 16] {
-            let (d_lo, d_hi) = (1u64 << (2 * frac - 1), (1u64 << (2 * frac + 13)) - 1);
+            let (d_lo, d_hi) = (1u64 << (frac - 1), (1u64 << (2 * frac + 13)) - 1);
             let edges = [0u64, 1, (1 << 31) - 1, 1 << 31]
                 .into_iter()
                 .flat_map(|g| [d_lo, d_lo + 1, d_hi].map(|d| (g, d)));
             let random: Vec<(u64, u64)> = (0..300_000)
                 .map(|_| {
                     let g = (next() >> (32 + next() % 32)).min(1 << 31);
-                    let span = 15 + (next() % 15) as u32;
+                    // Every scale of d from d_lo to d_hi.
+                    let span = 1 + (next() % (2 * frac as u64 + 13)) as u32;
                     (g, (d_lo + (next() >> (64 - span))).min(d_hi))
                 })
                 .collect();

@@ -9,9 +9,9 @@ use crate::num::recip::{SEED_DROP, SEED_FROM_DN};
 use crate::num::simd::{load_from, L8};
 
 /// `SEED_FROM_DN[i] + SEED_DROP[i] 2^32` at 32 + i: both entries of a segment (the seed
-/// from the whole dn, and the drop, below 2^31), indexed by the top six bits of the
-/// normalised n2 (whose top bit is set, so the first 32 entries are never read for a pair
-/// outside a core).
+/// from the whole dn, whose entries lie in [2^31, 2^32) read unsigned, hence the `as u32`;
+/// and the drop, below 2^31), indexed by the top six bits of the normalised n2 (whose top
+/// bit is set, so the first 32 entries are never read for a pair outside a core).
 const SEEDS: [i64; 64] = {
     let mut t = [0i64; 64];
     let mut i = 0;
