@@ -59,8 +59,8 @@ pub(crate) fn tail_seed<S: L8>(s: S, lz_low: u32, d: S::V) -> Seeded<S::V> {
     let drop = s.srli::<25>(s.mul_u32(s.srli::<32>(seed), dn));
     // Only the low dwords of v0 and v are read: both are below 2^31 and enter only 32x32
     // products, and v0 + (c >> 31) keeps its low dword whatever the high ones. So the
-    // seed's upper dword (the drop) needs no clearing, and e v0 is one product (e = dn + 1
-    // <= 2^31).
+    // seed's upper dword (the drop) needs no clearing, and `tail_finish` takes e v0 as one
+    // product (e = dn + 1 <= 2^31).
     let v0 = s.sub(seed, drop);
     Seeded { lz, dn, v0 }
 }

@@ -28,7 +28,8 @@ pub const SEED_AT: [i32; SEGMENTS] = seed().0;
 pub const SEED_DROP: [i32; SEGMENTS] = seed().1;
 
 /// `SEED_AT[i] + SEED_DROP[i] (32 + i)` modulo 2^32 (each in [2^31, 2^32): read it as
-/// u32): the seed from the whole dn rather than its low 25 bits. With dn = (32 + i) 2^25 + t, `floor(SEED_DROP[i] dn / 2^25)` is
+/// u32): the seed from the whole dn rather than its low 25 bits. With
+/// dn = (32 + i) 2^25 + t, `floor(SEED_DROP[i] dn / 2^25)` is
 /// `SEED_DROP[i] (32 + i) + floor(SEED_DROP[i] t / 2^25)`, so v0 = `SEED_FROM_DN[i]` -
 /// `floor(SEED_DROP[i] dn / 2^25)` modulo 2^32, which is v0 itself (below 2^31): for the
 /// vector kernels, which read only the low 32 bits of v0 and spare the mask of t.
