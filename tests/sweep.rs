@@ -390,3 +390,54 @@ fn a_folder_being_set_up_is_taken_and_a_foreign_one_refused() {
     assert!(!foreign.join("sweep.json").exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Each case counts its own saturations: with more cases than threads, the counts in every
+/// case's summary.json are those of the same run alone. (The sweep runs each case on a
+/// pool of its own: in one shared pool a thread waiting within a pass of one case may run
+/// a whole other case there, whose saturations would go to that pass. That race is rare:
+/// this test did not see it in eight runs of the shared pool at two and four threads.)
+#[test]
+fn each_case_counts_its_own_saturations() {
+    let d = tmp("saturations");
+    let campfire = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
+    // alpha = 1 and beta far above campfire's: the heat of eq. (8) runs away and
+    // saturates.
+    let sweep = d.join("hot.toml");
+    let text = format!(
+        "name = \"hot\"\nscene = \"{campfire}\"\nsteps = 40\nseeds = 3\n\n[grid]\n\
+         \"particles.alpha\" = [1.0]\n\"particles.beta\" = [0.3, 1.0]\n\n\
+         [[stat]]\nname = \"flames\"\ncolumn = \"flame\"\n"
+    );
+    std::fs::write(&sweep, text).unwrap();
+    let out = d.join("out");
+    let (s, o) = (sweep.to_str().unwrap(), out.to_str().unwrap());
+    let said = ok(&["sweep", "run", s, "--out", o, "--threads", "4"], &[]);
+    assert!(said.contains("6 runs done"), "{said}");
+    let json = |p: &Path| -> serde_json::Value { serde_json::from_str(&read(p)).unwrap() };
+    let mut cases = 0;
+    for e in std::fs::read_dir(out.join("points")).unwrap() {
+        let case = e.unwrap().path();
+        let point = json(&case.join("point.json"));
+        let swept = json(&case.join("summary.json"))["saturations"]
+            .as_u64()
+            .unwrap();
+        let alone = d.join(format!("alone-{cases}"));
+        let seed = point["seed"].to_string();
+        let mut run = vec!["run", campfire, "--steps", "40", "--seed", &seed, "--quiet"];
+        for set in point["sets"].as_array().unwrap() {
+            run.extend(["--set", set.as_str().unwrap()]);
+        }
+        ok(
+            &[&run[..], &["--out", alone.to_str().unwrap()]].concat(),
+            &[],
+        );
+        let want = json(&alone.join("summary.json"))["saturations"]
+            .as_u64()
+            .unwrap();
+        assert!(want > 0, "{}: the case saturates", case.display());
+        assert_eq!(swept, want, "{}: {point}", case.display());
+        cases += 1;
+    }
+    assert_eq!(cases, 6);
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -472,10 +472,29 @@ pub fn run(
     };
     let todo: Vec<&Case> = mine.iter().copied().filter(|c| !done(sw, dir, c)).collect();
     let skipped = mine.len() - todo.len();
-    todo.par_iter()
-        .map(|c| run_case(sw, dir, c))
-        .collect::<Result<Vec<()>, RunError>>()?;
+    if todo.len() < rayon::current_num_threads() {
+        // Fewer cases than threads: one after another, each on every thread.
+        todo.iter().try_for_each(|c| run_case(sw, dir, c))?;
+    } else {
+        todo.par_iter()
+            .map(|c| alone(|| run_case(sw, dir, c)).and_then(|r| r))
+            .collect::<Result<Vec<()>, RunError>>()?;
+    }
     Ok((todo.len(), skipped))
+}
+
+/// Runs `f` (a case) on a pool of one thread of its own. In the shared pool, a thread that
+/// waits within a pass of one case (for the other half of a split) may take any queued
+/// job, a whole other case among them, and run it before it returns to the pass; that
+/// case's saturations (each thread counts its own, `num::sat`) would land in the count of
+/// the pass it interrupted, a count that then depends on the timing. A pool of its own has
+/// only its case's jobs.
+fn alone<R: Send>(f: impl FnOnce() -> R + Send) -> Result<R, RunError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map(|pool| pool.install(f))
+        .map_err(|e| RunError::Io(format!("a thread for a sweep's case: {e}")))
 }
 
 fn run_case(sw: &Sweep, dir: &Path, c: &Case) -> Result<(), RunError> {
