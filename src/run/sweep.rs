@@ -464,7 +464,6 @@ pub fn run(
     dir: &Path,
     shard: Option<(usize, usize)>,
 ) -> Result<(usize, usize), RunError> {
-    use rayon::prelude::*;
     prepare(sw, dir)?;
     let mine = match shard {
         Some((i, n)) => sw.shard(i, n),
@@ -472,29 +471,62 @@ pub fn run(
     };
     let todo: Vec<&Case> = mine.iter().copied().filter(|c| !done(sw, dir, c)).collect();
     let skipped = mine.len() - todo.len();
-    if todo.len() < rayon::current_num_threads() {
+    let threads = rayon::current_num_threads();
+    if todo.len() < threads {
         // Fewer cases than threads: one after another, each on every thread.
         todo.iter().try_for_each(|c| run_case(sw, dir, c))?;
     } else {
-        todo.par_iter()
-            .map(|c| alone(|| run_case(sw, dir, c)).and_then(|r| r))
-            .collect::<Result<Vec<()>, RunError>>()?;
+        each_alone(&todo, threads, |c| run_case(sw, dir, c))?;
     }
     Ok((todo.len(), skipped))
 }
 
-/// Runs `f` (a case) on a pool of one thread of its own. In the shared pool, a thread that
-/// waits within a pass of one case (for the other half of a split) may take any queued
-/// job, a whole other case among them, and run it before it returns to the pass; that
-/// case's saturations (each thread counts its own, `num::sat`) would land in the count of
-/// the pass it interrupted, a count that then depends on the timing. A pool of its own has
-/// only its case's jobs.
-fn alone<R: Send>(f: impl FnOnce() -> R + Send) -> Result<R, RunError> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map(|pool| pool.install(f))
-        .map_err(|e| RunError::Io(format!("a thread for a sweep's case: {e}")))
+/// Runs `f` on every item, `threads` at a time, each thread with a one-thread rayon pool of
+/// its own that runs its items one after another; after a failure no item is started, and
+/// the failure of the first item (in `items`' order) among those that failed is returned.
+///
+/// Why pools of their own: in one shared pool, a thread that waits within a pass of one
+/// case (for the other half of a split) may take any queued job, a whole other case among
+/// them, and run it before it returns to the pass; that case's saturations (each thread
+/// counts its own, `num::sat`) would land in the count of the pass it interrupted, a count
+/// that then depends on the timing. Why plain threads drive them: a pool's worker that
+/// waits on another pool's `install` runs its own pool's jobs meanwhile, so cases spread
+/// from a `par_iter` that way would start ever more cases, not `threads` at a time.
+fn each_alone<T: Sync>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> Result<(), RunError> + Sync,
+) -> Result<(), RunError> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
+    let (next, failed) = (AtomicUsize::new(0), AtomicBool::new(false));
+    let errors = std::sync::Mutex::new(Vec::new());
+    let fail = |i: usize, e: RunError| {
+        failed.store(true, Relaxed);
+        errors
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .push((i, e));
+    };
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                let pool = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+                    Ok(p) => p,
+                    Err(e) => return fail(0, RunError::Io(format!("a thread for a sweep: {e}"))),
+                };
+                while !failed.load(Relaxed) {
+                    let i = next.fetch_add(1, Relaxed);
+                    let Some(item) = items.get(i) else { break };
+                    if let Err(e) = pool.install(|| f(item)) {
+                        fail(i, e);
+                    }
+                }
+            });
+        }
+    });
+    let mut errors = errors.into_inner().unwrap_or_else(|p| p.into_inner());
+    errors.sort_by_key(|e| e.0);
+    errors.into_iter().next().map_or(Ok(()), |(_, e)| Err(e))
 }
 
 fn run_case(sw: &Sweep, dir: &Path, c: &Case) -> Result<(), RunError> {
@@ -965,4 +997,40 @@ fn file_word(k: &str) -> String {
         .filter(|p| !p.is_empty())
         .collect::<Vec<_>>()
         .join("_")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{each_alone, RunError};
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering::SeqCst};
+
+    /// `each_alone` runs every item once, at most `threads` at a time, each on a pool of
+    /// one thread (a case's parallel passes stay on it), and returns an item's failure.
+    #[test]
+    fn each_alone_runs_threads_at_a_time() {
+        let items: Vec<usize> = (0..24).collect();
+        let (now, most) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        let seen: Vec<AtomicUsize> = items.iter().map(|_| AtomicUsize::new(0)).collect();
+        let r = each_alone(&items, 3, |&i| {
+            most.fetch_max(now.fetch_add(1, SeqCst) + 1, SeqCst);
+            seen[i].fetch_add(1, SeqCst);
+            // A pass of the case: parallel work, on the case's own thread.
+            assert_eq!(rayon::current_num_threads(), 1);
+            let sum: u64 = (0..20_000u64).into_par_iter().map(|x| x % 7).sum();
+            assert!(sum > 0);
+            std::thread::sleep(std::time::Duration::from_millis(4));
+            now.fetch_sub(1, SeqCst);
+            Ok(())
+        });
+        assert!(r.is_ok());
+        assert!(seen.iter().all(|n| n.load(SeqCst) == 1), "each item once");
+        let most = most.load(SeqCst);
+        assert!((2..=3).contains(&most), "{most} items at once");
+        let r = each_alone(&items, 3, |&i| match i {
+            7 => Err(RunError::Refused(format!("item {i}"))),
+            _ => Ok(()),
+        });
+        assert_eq!(r.map_err(|e| e.to_string()), Err("item 7".to_string()));
+    }
 }

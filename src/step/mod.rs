@@ -193,12 +193,13 @@ impl<N: Real> Engine<N> {
     /// Advances the world by one step: the event passes before the motion group, the motion
     /// group once per substep, then the events after it, in the table's order.
     ///
-    /// The step runs on a worker of rayon's pool (the thread of `scope`'s closure), so that
-    /// each parallel pass starts from inside the pool. Called from outside it, every pass
-    /// was handed to the pool through a lock on which the calling thread slept until the
-    /// workers woke it: at 10^5 particles about 60 context switches a step, 12300 in 200
-    /// steps of campfire_100k against 3970 from inside (`perf stat -e context-switches`).
-    /// The bits are the same: no pass depends on the thread it runs on.
+    /// The step runs on a worker of the current rayon pool (the global one when called
+    /// from outside any pool: the thread of `scope`'s closure), so that each parallel pass
+    /// starts from inside the pool. From outside it, every pass would be handed to the pool
+    /// through a lock on which the calling thread sleeps until the workers wake it: at 10^5
+    /// particles about 60 context switches a step, 12300 in 200 steps of campfire_100k
+    /// against 3970 from inside (`perf stat -e context-switches`). The bits are the same:
+    /// no pass depends on the thread it runs on.
     pub fn step(&mut self) -> StepReport {
         rayon::scope(|_| self.step_in_pool())
     }
