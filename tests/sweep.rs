@@ -395,8 +395,9 @@ fn a_folder_being_set_up_is_taken_and_a_foreign_one_refused() {
 /// case's summary.json are those of the same run alone. (The sweep runs each case on a
 /// pool of its own: in one shared pool a thread waiting within a pass of one case may run
 /// a whole other case there, whose saturations would go to that pass. That race is rare:
-/// this test did not see it in eight runs of the shared pool at two and four threads, so
-/// it guards the counts, not the race; `run::sweep`'s unit test checks the scheduling.)
+/// this test did not see it in eleven runs of the shared pool, at two and four threads,
+/// with 6 and 20 cases, so it guards the counts, not the race; `run::sweep`'s unit test
+/// checks the scheduling.)
 #[test]
 fn each_case_counts_its_own_saturations() {
     let d = tmp("saturations");
