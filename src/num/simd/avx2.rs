@@ -320,6 +320,10 @@ unsafe impl L8 for Avx2 {
         avx2!(_mm256_and_si256(m, a))
     }
     #[inline(always)]
+    fn inc_where(self, m: R, a: R) -> R {
+        avx2!(_mm256_sub_epi64(a, m))
+    }
+    #[inline(always)]
     fn mask(self, b: u8) -> R {
         avx2!(_mm256_cvtepi32_epi64(mask32(b)))
     }
@@ -350,5 +354,9 @@ unsafe impl L8 for Avx2 {
     #[inline(always)]
     fn all(self, a: R) -> bool {
         avx2!(_mm256_testc_si256(a, _mm256_set1_epi64x(-1)) != 0)
+    }
+    #[inline(always)]
+    fn bits(self, a: R) -> u8 {
+        avx2!(_mm256_movemask_pd(_mm256_castsi256_pd(a)) as u8)
     }
 }

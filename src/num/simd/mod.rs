@@ -138,6 +138,12 @@ pub unsafe trait L8: Copy {
     fn select(self, m: Self::M, t: Self::V, f: Self::V) -> Self::V;
     /// `a` where `m`, else 0.
     fn keep(self, m: Self::M, a: Self::V) -> Self::V;
+    /// `a + 1` where `m`, else `a` (one subtraction of the mask where a mask is a lane of
+    /// -1).
+    #[inline(always)]
+    fn inc_where(self, m: Self::M, a: Self::V) -> Self::V {
+        self.add(a, self.keep(m, self.splat(1)))
+    }
 
     /// The mask of the lanes whose bits are set in `b` (lane k: bit k, k < N).
     fn mask(self, b: u8) -> Self::M;
@@ -148,6 +154,8 @@ pub unsafe trait L8: Copy {
     fn not(self, a: Self::M) -> Self::M;
     fn any(self, a: Self::M) -> bool;
     fn all(self, a: Self::M) -> bool;
+    /// The lanes of `a` as bits (lane k: bit k).
+    fn bits(self, a: Self::M) -> u8;
     /// `a` itself, which the compiler may not look into (on AVX2 an empty `asm!`): a mask
     /// carried from one iteration of a loop to the next then stays a whole register, where
     /// LLVM would narrow it to a vector of booleans and widen it again on use (five

@@ -99,6 +99,11 @@ unsafe fn keep(m: U, a: R) -> R {
 }
 
 #[inline(always)]
+unsafe fn inc_where(m: U, a: R) -> R {
+    vsubq_s64(a, vreinterpretq_s64_u64(m))
+}
+
+#[inline(always)]
 unsafe fn gt(a: R, b: R) -> U {
     vcgtq_s64(a, b)
 }
@@ -237,6 +242,11 @@ unsafe impl L8 for Neon {
         each!(keep, m, a)
     }
     #[inline(always)]
+    fn inc_where(self, m: [U; 2], a: [R; 2]) -> [R; 2] {
+        // SAFETY: NEON (the token).
+        each!(inc_where, m, a)
+    }
+    #[inline(always)]
     fn mask(self, b: u8) -> [U; 2] {
         // SAFETY: NEON (the token).
         unsafe {
@@ -279,6 +289,16 @@ unsafe impl L8 for Neon {
         unsafe {
             let m = vandq_u64(a[0], a[1]);
             vminvq_u32(vreinterpretq_u32_u64(m)) == u32::MAX
+        }
+    }
+    #[inline(always)]
+    fn bits(self, a: [U; 2]) -> u8 {
+        // SAFETY: NEON (the token).
+        unsafe {
+            let bit = |m: U, k: u32| {
+                ((vgetq_lane_u64::<0>(m) >> 63) | (vgetq_lane_u64::<1>(m) >> 63) << 1) << k
+            };
+            (bit(a[0], 0) | bit(a[1], 2)) as u8
         }
     }
 }

@@ -170,6 +170,10 @@ unsafe impl<const W: usize> L8 for Portable<W> {
         a != 0
     }
     #[inline(always)]
+    fn bits(self, a: u8) -> u8 {
+        a
+    }
+    #[inline(always)]
     fn all(self, a: u8) -> bool {
         a == Self::FULL
     }

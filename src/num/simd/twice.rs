@@ -171,6 +171,10 @@ unsafe impl<S: L8> L8 for Twice<S> {
         both!(self.0, keep, m, a)
     }
     #[inline(always)]
+    fn inc_where(self, m: Self::M, a: Self::V) -> Self::V {
+        both!(self.0, inc_where, m, a)
+    }
+    #[inline(always)]
     fn mask(self, b: u8) -> Self::M {
         [self.0.mask(low::<S>(b)), self.0.mask(high::<S>(b))]
     }
@@ -193,6 +197,10 @@ unsafe impl<S: L8> L8 for Twice<S> {
     #[inline(always)]
     fn any(self, a: Self::M) -> bool {
         self.0.any(self.0.or(a[0], a[1]))
+    }
+    #[inline(always)]
+    fn bits(self, a: Self::M) -> u8 {
+        self.0.bits(a[0]) | self.0.bits(a[1]) << S::N
     }
     #[inline(always)]
     fn opaque(self, a: Self::M) -> Self::M {
