@@ -11,6 +11,7 @@
 
 use crate::num::{sat, Real};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Points per parallel task.
 const CHUNK: usize = 4096;
@@ -39,6 +40,44 @@ pub struct Grid<N: Real> {
     /// sort's output).
     fill_x: Vec<N>,
     fill_i: Vec<u32>,
+    /// Each point's place in `order` (its inverse).
+    rank: Ranks,
+}
+
+/// Each point's place in the cell order, written in parallel: each entry once (the order
+/// is a permutation), so relaxed atomic stores are enough, and the pass's join orders them
+/// before the reads. (A serial loop of these scattered stores was a few percent of a step
+/// that the second thread spent waiting.)
+#[derive(Debug, Default)]
+pub struct Ranks(Vec<AtomicU32>);
+
+impl Clone for Ranks {
+    fn clone(&self) -> Self {
+        Ranks(
+            self.0
+                .iter()
+                .map(|r| AtomicU32::new(r.load(Relaxed)))
+                .collect(),
+        )
+    }
+}
+
+impl Ranks {
+    /// The inverse of `order`: entry order[p] becomes p.
+    fn invert(&mut self, order: &[u32]) {
+        self.0.resize_with(order.len(), AtomicU32::default);
+        let rank = &self.0;
+        order.par_chunks(CHUNK).enumerate().for_each(|(c, o)| {
+            for (k, &i) in o.iter().enumerate() {
+                rank[i as usize].store((c * CHUNK + k) as u32, Relaxed);
+            }
+        });
+    }
+
+    /// Point i's place is `as_slice()[i].load(Relaxed)`.
+    pub fn as_slice(&self) -> &[AtomicU32] {
+        &self.0
+    }
 }
 
 /// Points per part of the counting sort, at least (fewer points: one part).
@@ -81,6 +120,7 @@ impl<N: Real> Grid<N> {
             part_end: Vec::new(),
             fill_x: Vec::new(),
             fill_i: Vec::new(),
+            rank: Ranks::default(),
         }
     }
 
@@ -143,6 +183,7 @@ impl<N: Real> Grid<N> {
             cells,
         };
         sort_cells(xs, &filled, &mut self.order, &self.start, (0, cells));
+        self.rank.invert(&self.order);
     }
 
     /// Sets each point's cell in `cell_of`; returns whether a point lay off the grid.
@@ -290,6 +331,11 @@ impl<N: Real> Grid<N> {
     /// The points in cell order: `order()[k]` is the index of the k-th point.
     pub fn order(&self) -> &[u32] {
         &self.order
+    }
+
+    /// The inverse of [`Self::order`]: each point's place in it.
+    pub fn rank(&self) -> &Ranks {
+        &self.rank
     }
 
     /// Calls `f(j)` for every point in the 3x3 cells around (px, py), the point's own index

@@ -7,7 +7,7 @@
 //! does not matter and the result equals [`brute_force`] bit for bit; chunks run in parallel
 //! and are bit-identical at any thread count.
 
-use crate::grid::Grid;
+use crate::grid::{Grid, Ranks};
 use crate::num::vector::Kernels;
 use crate::num::{sat, Real};
 use crate::particle::interaction_avx512 as avx512;
@@ -16,7 +16,7 @@ use crate::particle::kernels::scaled_dist2;
 use crate::particle::ParticleP;
 use crate::state::Particles;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+use std::sync::atomic::Ordering::Relaxed;
 
 /// Particles per parallel task.
 pub const CHUNK: usize = 1024;
@@ -196,40 +196,7 @@ pub struct Sorted<N: Real> {
     pub temp: Vec<N>,
     windows: Vec<Window<N>>,
     total: Vec<[N::Acc; 3]>,
-    /// Each particle's place in the cell order.
-    rank: Ranks,
     layout: Layout,
-}
-
-/// Each particle's place in the cell order, written in parallel: each entry once (the order
-/// is a permutation), so relaxed atomic stores are enough, and the pass's join orders them
-/// before the reads. (A serial loop of these scattered stores was a few percent of a step
-/// that the second thread spent waiting.)
-#[derive(Debug, Default)]
-struct Ranks(Vec<AtomicU32>);
-
-impl Clone for Ranks {
-    fn clone(&self) -> Self {
-        Ranks(
-            self.0
-                .iter()
-                .map(|r| AtomicU32::new(r.load(Relaxed)))
-                .collect(),
-        )
-    }
-}
-
-impl Ranks {
-    /// The inverse of `order`: entry order[p] becomes p.
-    fn invert(&mut self, order: &[u32]) {
-        self.0.resize_with(order.len(), AtomicU32::default);
-        let rank = &self.0;
-        order.par_chunks(CHUNK).enumerate().for_each(|(c, o)| {
-            for (k, &i) in o.iter().enumerate() {
-                rank[i as usize].store((c * CHUNK + k) as u32, Relaxed);
-            }
-        });
-    }
 }
 
 /// How the last `grid_sums` went over the pairs.
@@ -258,7 +225,6 @@ impl<N: Real> Sorted<N> {
             temp: Vec::new(),
             windows: Vec::new(),
             total: Vec::new(),
-            rank: Ranks::default(),
             layout: Layout::default(),
         }
     }
@@ -405,7 +371,7 @@ pub fn grid_sums<N: Real>(
             Layout::HalfBlocks
         }
     };
-    sorted.write_back(grid.order(), out);
+    sorted.write_back(grid.order(), grid.rank(), out);
 }
 
 /// What every chunk of the half-block pair loop reads.
@@ -557,13 +523,12 @@ impl<N: Real> Sorted<N> {
 
     /// The totals back in particle order, by each particle's place in the cell order,
     /// rounded and saturated once (counted, on whichever thread does it).
-    fn write_back(&mut self, order: &[u32], out: &mut Sums<N>) {
+    fn write_back(&mut self, order: &[u32], rank: &Ranks, out: &mut Sums<N>) {
         let n = order.len();
-        self.rank.invert(order);
         out.heat.resize(n, N::ZERO);
         out.fx.resize(n, N::ZERO);
         out.fy.resize(n, N::ZERO);
-        let (total, rank) = (&self.total, &self.rank.0[..]);
+        let (total, rank) = (&self.total, rank.as_slice());
         let chunks = out
             .heat
             .par_chunks_mut(CHUNK)
