@@ -8,6 +8,7 @@
 //! per step in [`FieldView`]; a pair then costs one comparison and, in the tail, one division.
 
 use super::rankine_avx512::{self, Wide};
+use super::rankine_lanes::PLANNED;
 use crate::num::vector::Kernels;
 use crate::num::Real;
 use crate::state::Vortices;
@@ -111,6 +112,13 @@ impl<N: Real> FieldView<N> {
         !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len()
     }
 
+    /// Whether [`Self::velocities`] runs the vector kernel, whose blocks of eight points
+    /// go faster the closer together the points lie (`rankine_lanes`' plan by the block's
+    /// bounding box): a caller may then hand it the points in a spatial order.
+    pub fn blocks_use_bounds(&self) -> bool {
+        self.wide_ready() && self.wide.uses_bounds()
+    }
+
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -141,38 +149,78 @@ impl<N: Real> FieldView<N> {
         self.scalar_velocity_at(px, py, skip)
     }
 
-    /// `velocity_at` of each point `(xs[i], ys[i])` into `(vx[i], vy[i])`: eight points at a
-    /// time by the vector kernel where it applies, else one by one.
+    /// `velocity_at` of each point `(xs[i], ys[i])` into `(vx[i], vy[i])`: blocks of
+    /// points at a time by the vector kernel where it applies (`PLANNED` where it plans by
+    /// the block's box, else eight), the rest one by one.
     pub fn velocities(&self, xs: &[N], ys: &[N], vx: &mut [N], vy: &mut [N]) {
         let n = xs.len();
         assert!(ys.len() == n && vx.len() == n && vy.len() == n);
         let mut i = 0;
-        if let Some(l) = N::LANES {
-            let (rx, ry) = ((l.raw)(xs), (l.raw)(ys));
-            if self.wide_ready() {
-                while i + 8 <= n {
-                    let px: &[i32; 8] = rx[i..i + 8].try_into().expect("eight");
-                    let py: &[i32; 8] = ry[i..i + 8].try_into().expect("eight");
-                    match rankine_avx512::sum_block(&self.wide, px, py) {
-                        Some((ax, ay)) => {
-                            for k in 0..8 {
-                                vx[i + k] = (l.from_raw_sum)(ax[k]);
-                                vy[i + k] = (l.from_raw_sum)(ay[k]);
-                            }
-                        }
-                        None => {
-                            for l in i..i + 8 {
-                                (vx[l], vy[l]) = self.velocity_at(xs[l], ys[l], None);
-                            }
-                        }
-                    }
-                    i += 8;
+        if self.wide_ready() {
+            let mut plan = rankine_avx512::Plan::new();
+            if self.blocks_use_bounds() {
+                while i + PLANNED <= n {
+                    self.block::<PLANNED>(xs, ys, vx, vy, i, &mut plan);
+                    i += PLANNED;
                 }
+            }
+            while i + 8 <= n {
+                self.block::<8>(xs, ys, vx, vy, i, &mut plan);
+                i += 8;
             }
         }
         for l in i..n {
             (vx[l], vy[l]) = self.velocity_at(xs[l], ys[l], None);
         }
+    }
+
+    /// The M points from `i` of `velocities` by the vector kernel, or one by one where a
+    /// pair needs the scalar rules.
+    fn block<const M: usize>(
+        &self,
+        xs: &[N],
+        ys: &[N],
+        vx: &mut [N],
+        vy: &mut [N],
+        i: usize,
+        plan: &mut rankine_avx512::Plan,
+    ) {
+        let l = N::LANES.expect("the vector kernel runs on formats with lanes");
+        let (rx, ry) = ((l.raw)(&xs[i..i + M]), (l.raw)(&ys[i..i + M]));
+        let (px, py): (&[i32; M], &[i32; M]) = match (rx.try_into(), ry.try_into()) {
+            (Ok(px), Ok(py)) => (px, py),
+            _ => unreachable!("M raw values of M points"),
+        };
+        match rankine_avx512::sum_block::<M>(&self.wide, px, py, plan) {
+            Some((ax, ay)) => {
+                for k in 0..M {
+                    vx[i + k] = (l.from_raw_sum)(ax[k]);
+                    vy[i + k] = (l.from_raw_sum)(ay[k]);
+                }
+            }
+            None => {
+                for k in i..i + M {
+                    (vx[k], vy[k]) = self.velocity_at(xs[k], ys[k], None);
+                }
+            }
+        }
+    }
+
+    /// For tests: over the blocks `velocities` plans, how many (block, vortex) pairs take
+    /// the lanes kernels' fast loop, and all; `None` where the kernel does not plan.
+    #[cfg(test)]
+    pub(crate) fn fast_pairs_of(&self, xs: &[N], ys: &[N]) -> Option<(usize, usize)> {
+        if !self.blocks_use_bounds() {
+            return None;
+        }
+        let l = N::LANES?;
+        let (rx, ry) = ((l.raw)(xs), (l.raw)(ys));
+        let (mut fast, mut all) = (0, 0);
+        for (px, py) in rx.chunks_exact(PLANNED).zip(ry.chunks_exact(PLANNED)) {
+            let (f, a) = super::rankine_lanes::fast_count(&self.wide, px, py);
+            (fast, all) = (fast + f, all + a);
+        }
+        Some((fast, all))
     }
 
     /// `velocity_at` by the scalar rules alone (what the vector kernel must equal).

@@ -17,6 +17,7 @@ use crate::num::simd::Avx2;
 #[cfg(target_arch = "aarch64")]
 use crate::num::simd::Neon;
 use crate::num::vector::{Kernels, Path};
+pub(crate) use lanes::Plan;
 
 /// The vortex constants of a [`super::FieldView`] widened to the kernel's i64 lanes, with
 /// `|Γ|` (the tail's numerator over 2^2F) precomputed.
@@ -155,6 +156,12 @@ impl Wide {
         self.in_bounds = false;
     }
 
+    /// Whether `sum_block` runs a kernel that plans by the block's bounding box (the lanes
+    /// kernels of AVX2 and NEON; the AVX-512 one does not).
+    pub fn uses_bounds(&self) -> bool {
+        self.in_bounds && matches!(self.path, Path::Avx2 | Path::Neon)
+    }
+
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -192,7 +199,12 @@ pub fn sum(w: &Wide, px: i32, py: i32, skip: Option<usize>) -> Option<(i64, i64)
 /// kernel does not apply (scalar kernels, a point or centre out of bounds) or a pair needs
 /// the scalar rules.
 #[inline]
-pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i64; 8])> {
+pub fn sum_block<const M: usize>(
+    w: &Wide,
+    px: &[i32; M],
+    py: &[i32; M],
+    plan: &mut lanes::Plan,
+) -> Option<([i64; M], [i64; M])> {
     let b = bound(w.frac);
     let inside = |c: &i32| (*c as i64).abs() < b;
     if !w.in_bounds || !w.by_sign.signs_agree || !px.iter().chain(py).all(inside) {
@@ -202,29 +214,39 @@ pub fn sum_block(w: &Wide, px: &[i32; 8], py: &[i32; 8]) -> Option<([i64; 8], [i
     match w.path {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as in `sum`.
-        Path::Avx512 => unsafe {
-            if check {
-                imp::sum_block::<true>(w, px, py)
-            } else {
-                imp::sum_block::<false>(w, px, py)
+        Path::Avx512 => {
+            let (mut ox, mut oy) = ([0i64; M], [0i64; M]);
+            for h in (0..M).step_by(8) {
+                let (x, y) = (px[h..h + 8].try_into().ok()?, py[h..h + 8].try_into().ok()?);
+                // SAFETY: as in `sum`.
+                let (a, b) = unsafe {
+                    if check {
+                        imp::sum_block::<true>(w, x, y)
+                    } else {
+                        imp::sum_block::<false>(w, x, y)
+                    }
+                }?;
+                ox[h..h + 8].copy_from_slice(&a);
+                oy[h..h + 8].copy_from_slice(&b);
             }
-        },
+            Some((ox, oy))
+        }
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as in `sum`.
         Path::Avx2 => Avx2::new().and_then(|s| unsafe {
             if check {
-                lanes::avx2::sum_block::<true>(s, w, px, py)
+                lanes::avx2::sum_block::<true, M>(s, w, px, py, plan)
             } else {
-                lanes::avx2::sum_block::<false>(s, w, px, py)
+                lanes::avx2::sum_block::<false, M>(s, w, px, py, plan)
             }
         }),
         #[cfg(target_arch = "aarch64")]
         // SAFETY: as in `sum`.
         Path::Neon => Neon::new().and_then(|s| unsafe {
             if check {
-                lanes::neon::sum_block::<true>(s, w, px, py)
+                lanes::neon::sum_block::<true, M>(s, w, px, py, plan)
             } else {
-                lanes::neon::sum_block::<false>(s, w, px, py)
+                lanes::neon::sum_block::<false, M>(s, w, px, py, plan)
             }
         }),
         _ => None,
@@ -634,6 +656,99 @@ mod tests {
             }
             // The strong vortices must have made the fallback run.
             assert!(fallbacks > 0, "{}: no saturating case", N::NAME);
+        }
+        for p in Path::ALL.into_iter().filter(|p| !p.available()) {
+            println!("skipped: kernels {} (this CPU does not run them)", p.name());
+        }
+        for kernels in Kernels::available().into_iter().filter(|k| k.vector()) {
+            run::<I16F16>(kernels);
+            run::<I24F8>(kernels);
+        }
+    }
+
+    /// The particles' form on blocks of eight points close together, where the lanes
+    /// kernels' plan sends most vortices down its fast loop (`rankine_lanes::Plan`): each
+    /// point's sums are the scalar rules', saturations counted alike, with points on their
+    /// box's corners and some at offsets (2^j, 2^j) raw from a centre and next to it (n2 a
+    /// power of two: the edge of the plan's two binades).
+    #[test]
+    fn tight_blocks_equal_scalar_rules() {
+        use crate::field::FieldView;
+        use crate::num::vector::{Kernels, Path};
+        use crate::num::{sat, Real, I16F16, I24F8};
+        use crate::rng::Stream;
+        use crate::state::{NewVortex, Phase, Vortices};
+        fn run<N: Real>(kernels: Kernels) {
+            let mut rng = Stream::new(11, 5);
+            let mut vs = Vortices::<N>::new();
+            for i in 0..60 {
+                vs.push(
+                    i as u64,
+                    NewVortex {
+                        x: rng.range(N::ZERO, N::from_int(4)),
+                        y: rng.range(N::ZERO, N::from_int(4)),
+                        radius: rng.range(N::ratio(1, 50), N::ratio(1, 2)),
+                        v_r: rng.range(N::ZERO, N::ONE),
+                        v_max: N::ONE,
+                        sign: rng.sign(),
+                        phase: Phase::Fixed,
+                        growth_steps: 1,
+                        decay_step: N::ZERO,
+                        death_speed: N::ZERO,
+                    },
+                );
+            }
+            let mut view = FieldView::new();
+            view.build_with(&vs, None, kernels);
+            let raw = |k: i64| N::EPS.mul_ratio(k, 1);
+            let bits = N::FRAC_BITS as u64;
+            let (mut xs, mut ys) = (Vec::new(), Vec::new());
+            for t in 0..300u64 {
+                let (w, h) = (raw(1 << rng.below(bits - 1)), raw(1 << rng.below(bits - 1)));
+                let (bx, by) = if t % 3 == 0 {
+                    // A point at (2^j, 2^j) raw from a centre, its box reaching away.
+                    let k = rng.below(vs.len() as u64) as usize;
+                    let j = raw(1 << (bits - 5 + rng.below(7)));
+                    (vs.x[k].add(j), vs.y[k].add(j))
+                } else {
+                    (
+                        rng.range(N::ZERO, N::from_int(4)),
+                        rng.range(N::ZERO, N::from_int(4)),
+                    )
+                };
+                let corners = [
+                    (bx, by),
+                    (bx.add(w), by),
+                    (bx, by.add(h)),
+                    (bx.add(w), by.add(h)),
+                ];
+                for (x, y) in corners {
+                    xs.push(x);
+                    ys.push(y);
+                }
+                // Next to the first corner (n2 one step off a power of two), and within:
+                // 32 points, a block that `velocities` plans.
+                xs.push(bx);
+                ys.push(by.add(raw(1)));
+                for _ in 0..27 {
+                    xs.push(bx.add(w.mul_ratio(rng.below(9) as i64, 8)));
+                    ys.push(by.add(h.mul_ratio(rng.below(9) as i64, 8)));
+                }
+            }
+            let n = xs.len();
+            let (mut vx, mut vy) = (vec![N::ZERO; n], vec![N::ZERO; n]);
+            let (_, s_got) = sat::measure(|| view.velocities(&xs, &ys, &mut vx, &mut vy));
+            let mut s_want = 0;
+            for i in 0..n {
+                let (want, s) = sat::measure(|| view.scalar_velocity_at(xs[i], ys[i], None));
+                let what = format!("{} {} point {i}", N::NAME, kernels.name());
+                assert_eq!((vx[i], vy[i]), want, "{what}");
+                s_want += s;
+            }
+            assert_eq!(s_got, s_want, "{}", N::NAME);
+            if let Some((fast, all)) = view.fast_pairs_of(&xs, &ys) {
+                assert!(fast * 4 > all && fast < all, "{}: {fast} of {all}", N::NAME);
+            }
         }
         for p in Path::ALL.into_iter().filter(|p| !p.available()) {
             println!("skipped: kernels {} (this CPU does not run them)", p.name());

@@ -94,6 +94,8 @@ struct Scratch<N: Real> {
     grid: Grid<N>,
     field_x: Vec<N>,
     field_y: Vec<N>,
+    /// The field at the particles in the grid's cell order (see `passes::particle_field`).
+    field_in_cells: (Vec<N>, Vec<N>),
     sums: Sums<N>,
     sorted: interaction::Sorted<N>,
     vort_vx: Vec<N>,
@@ -122,6 +124,7 @@ impl<N: Real> Scratch<N> {
             grid: Grid::new(),
             field_x: Vec::new(),
             field_y: Vec::new(),
+            field_in_cells: (Vec::new(), Vec::new()),
             sums: Sums::new(),
             sorted: interaction::Sorted::new(),
             vort_vx: Vec::new(),

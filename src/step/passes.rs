@@ -3,7 +3,7 @@
 //! each call's saturations; the rules themselves live in their own modules.
 
 use super::bodies::{self, Solids};
-use super::{Engine, Tally};
+use super::{Engine, Scratch, Tally};
 use crate::fuel as fuelmod;
 use crate::num::{sat, Real};
 use crate::particle::interaction;
@@ -74,10 +74,14 @@ pub(super) fn particle_field<N: Real>(e: &mut Engine<N>) -> Tally {
     if let Some(sf) = sc.sampled.as_mut() {
         sf.build(&sc.view);
     }
-    let (view, sampled, wind) = (&sc.view, sc.sampled.as_ref(), sc.wind);
     let n = ps.len();
     sc.field_x.resize(n, N::ZERO);
     sc.field_y.resize(n, N::ZERO);
+    if sc.sampled.is_none() && sc.view.blocks_use_bounds() && sc.grid.order().len() == n {
+        field_in_cells(ps, sc);
+        return Tally::default();
+    }
+    let (view, sampled, wind) = (&sc.view, sc.sampled.as_ref(), sc.wind);
     let chunks = sc
         .field_x
         .par_chunks_mut(interaction::CHUNK)
@@ -100,6 +104,44 @@ pub(super) fn particle_field<N: Real>(e: &mut Engine<N>) -> Tally {
         }
     });
     Tally::default()
+}
+
+/// The exact field taken in the grid's cell order (a permutation of the particles, from
+/// this substep's grid pass; any permutation gives the same bits), then put back in
+/// particle order with the wind. Eight points in a row of the order lie close together,
+/// and their bounding box lets the vector kernel take its shorter loop for nearly every
+/// vortex (`field::rankine_lanes`); in particle order (birth order) the eight are spread
+/// over the source.
+fn field_in_cells<N: Real>(ps: &crate::state::Particles<N>, sc: &mut Scratch<N>) {
+    const C: usize = interaction::CHUNK;
+    let (view, grid, wind) = (&sc.view, &sc.grid, sc.wind);
+    let (cx, cy) = &mut sc.field_in_cells;
+    cx.resize(ps.len(), N::ZERO);
+    cy.resize(ps.len(), N::ZERO);
+    let chunks = cx
+        .par_chunks_mut(C)
+        .zip(cy.par_chunks_mut(C))
+        .zip(grid.order().par_chunks(C));
+    sat::par_for_each(chunks, |((fx, fy), o)| {
+        let (mut xs, mut ys) = ([N::ZERO; C], [N::ZERO; C]);
+        for (k, &i) in o.iter().enumerate() {
+            (xs[k], ys[k]) = (ps.x[i as usize], ps.y[i as usize]);
+        }
+        view.velocities(&xs[..o.len()], &ys[..o.len()], fx, fy);
+    });
+    let (cx, cy) = (&cx[..], &cy[..]);
+    let chunks = sc
+        .field_x
+        .par_chunks_mut(C)
+        .zip(sc.field_y.par_chunks_mut(C))
+        .zip(grid.rank().as_slice().par_chunks(C));
+    sat::par_for_each(chunks, |((fx, fy), r)| {
+        for (k, p) in r.iter().enumerate() {
+            let j = p.load(std::sync::atomic::Ordering::Relaxed) as usize;
+            fx[k] = cx[j].add(wind.0);
+            fy[k] = cy[j].add(wind.1);
+        }
+    });
 }
 
 pub(super) fn neighbours<N: Real>(e: &mut Engine<N>) -> Tally {
