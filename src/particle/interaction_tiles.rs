@@ -31,9 +31,12 @@ const CHUNK: usize = super::interaction::CHUNK;
 /// hold one entry per position. `w` is the raw cell width of `trim_width`.
 pub(super) fn tile_sums<N: Real>(v: &Consts, grid: &Grid<N>, w: i64, total: &mut [[N::Acc; 3]]) {
     let l = N::LANES.expect("vector kernels run only on formats with lanes");
+    // A task per chunk, as in the field pass (`step::passes::field_in_cells`): a row's
+    // density sets a chunk's cost.
     total
         .par_chunks_mut(CHUNK)
         .enumerate()
+        .with_max_len(1)
         .for_each(|(c, out)| {
             let a = c * CHUNK;
             let mut p = a;

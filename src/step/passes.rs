@@ -82,11 +82,13 @@ pub(super) fn particle_field<N: Real>(e: &mut Engine<N>) -> Tally {
         return Tally::default();
     }
     let (view, sampled, wind) = (&sc.view, sc.sampled.as_ref(), sc.wind);
+    // A task per chunk (see `field_in_cells`).
     let chunks = sc
         .field_x
         .par_chunks_mut(interaction::CHUNK)
         .zip(sc.field_y.par_chunks_mut(interaction::CHUNK))
-        .enumerate();
+        .enumerate()
+        .with_max_len(1);
     sat::par_for_each(chunks, |(c, (fx, fy))| {
         let a = c * interaction::CHUNK;
         let (xs, ys) = (&ps.x[a..a + fx.len()], &ps.y[a..a + fx.len()]);
@@ -118,10 +120,14 @@ fn field_in_cells<N: Real>(ps: &crate::state::Particles<N>, sc: &mut Scratch<N>)
     let (cx, cy) = &mut sc.field_in_cells;
     cx.resize(ps.len(), N::ZERO);
     cy.resize(ps.len(), N::ZERO);
+    // A task per chunk: rayon's adaptive split runs a thread's last quarter of the pass as
+    // one task, which the other thread cannot share when the chunks' costs (or the two
+    // cores' speeds) differ; one chunk a task halved the pass's idle end (measured).
     let chunks = cx
         .par_chunks_mut(C)
         .zip(cy.par_chunks_mut(C))
-        .zip(grid.order().par_chunks(C));
+        .zip(grid.order().par_chunks(C))
+        .with_max_len(1);
     sat::par_for_each(chunks, |((fx, fy), o)| {
         let (mut xs, mut ys) = ([N::ZERO; C], [N::ZERO; C]);
         for (k, &i) in o.iter().enumerate() {
