@@ -39,6 +39,24 @@ fn setup<N: Real>(p: usize, v: usize) -> (FieldView<N>, Vec<N>, Vec<N>) {
     (view, xs, ys)
 }
 
+/// p points uniform over a square of p / 10^4 units² within the vortices' square, sorted
+/// by row of 0.04 then by x.
+fn in_cells<N: Real>(p: usize) -> (Vec<N>, Vec<N>) {
+    let mut rng = Stream::new(2, 1);
+    let side = N::ratio((p as u64).isqrt() as i64, 100);
+    let lo = N::ONE;
+    let mut pts: Vec<(N, N)> = (0..p)
+        .map(|_| (rng.range(lo, lo.add(side)), rng.range(lo, lo.add(side))))
+        .collect();
+    let row = |y: N| y.mul_ratio(25, 1).floor_i64();
+    pts.sort_by(|a, b| {
+        (row(a.1), a.0)
+            .partial_cmp(&(row(b.1), b.0))
+            .expect("no NaN")
+    });
+    pts.into_iter().unzip()
+}
+
 fn field<N: Real>(c: &mut Criterion, p: usize, v: usize) {
     let (view, xs, ys) = setup::<N>(p, v);
     let mut g = c.benchmark_group(format!("field_{p}x{v}"));
@@ -59,6 +77,16 @@ fn field<N: Real>(c: &mut Criterion, p: usize, v: usize) {
     g.bench_with_input(BenchmarkId::new("block", N::NAME), &(), |b, _| {
         b.iter(|| {
             view.velocities(&xs, &ys, &mut vx, &mut vy);
+            vx[0].add(vy[vy.len() - 1])
+        })
+    });
+    // As the particle-field pass hands them over: dense (campfire_100k's 10^4 per unit
+    // area), in the grid's cell order (rows of cells 0.04 high, x within a row), where the
+    // AVX2 and NEON kernels plan each block of points by its bounding box.
+    let (cx, cy) = in_cells::<N>(p);
+    g.bench_with_input(BenchmarkId::new("cells", N::NAME), &(), |b, _| {
+        b.iter(|| {
+            view.velocities(&cx, &cy, &mut vx, &mut vy);
             vx[0].add(vy[vy.len() - 1])
         })
     });
