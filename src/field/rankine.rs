@@ -112,7 +112,7 @@ impl<N: Real> FieldView<N> {
         !self.cutoff && !self.wide.is_empty() && self.wide.len() == self.x.len()
     }
 
-    /// Whether [`Self::velocities`] runs the vector kernel, whose blocks of eight points
+    /// Whether [`Self::velocities`] runs the vector kernel, whose blocks of `PLANNED` points
     /// go faster the closer together the points lie (`rankine_lanes`' plan by the block's
     /// bounding box): a caller may then hand it the points in a spatial order.
     pub fn blocks_use_bounds(&self) -> bool {

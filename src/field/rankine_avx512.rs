@@ -195,8 +195,9 @@ pub fn sum(w: &Wide, px: i32, py: i32, skip: Option<usize>) -> Option<(i64, i64)
     }
 }
 
-/// The wide sums (Σ vx, Σ vy) at each of eight points over every vortex, or `None` when the
-/// kernel does not apply (scalar kernels, a point or centre out of bounds) or a pair needs
+/// The wide sums (Σ vx, Σ vy) at each of M points (8, or `rankine_lanes::PLANNED` where the
+/// kernel plans by the points' box; AVX-512 takes them eight at a time) over every vortex,
+/// or `None` when the kernel does not apply (scalar kernels, a point or centre out of bounds) or a pair needs
 /// the scalar rules.
 #[inline]
 pub fn sum_block<const M: usize>(
@@ -565,6 +566,27 @@ pub(crate) mod imp {
 
 #[cfg(test)]
 mod tests {
+    use crate::num::Real;
+    use crate::rng::Stream;
+    use crate::state::{NewVortex, Phase};
+
+    /// A vortex of fixed phase centred in [0, 4]², of radius from 1/50 to `r_max` and v_R
+    /// up to `v_max`.
+    fn random_vortex<N: Real>(rng: &mut Stream, r_max: N, v_max: N) -> NewVortex<N> {
+        NewVortex {
+            x: rng.range(N::ZERO, N::from_int(4)),
+            y: rng.range(N::ZERO, N::from_int(4)),
+            radius: rng.range(N::ratio(1, 50), r_max),
+            v_r: rng.range(N::ZERO, v_max),
+            v_max,
+            sign: rng.sign(),
+            phase: Phase::Fixed,
+            growth_steps: 1,
+            decay_step: N::ZERO,
+            death_speed: N::ZERO,
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     fn has_avx512() -> bool {
         crate::num::vector::cpu_has_avx512()
@@ -577,9 +599,8 @@ mod tests {
     fn kernel_equals_scalar_rules() {
         use crate::field::FieldView;
         use crate::num::vector::{Kernels, Path};
-        use crate::num::{sat, Real, I16F16, I24F8};
-        use crate::rng::Stream;
-        use crate::state::{NewVortex, Phase, Vortices};
+        use crate::num::{sat, I16F16, I24F8};
+        use crate::state::Vortices;
         fn run<N: Real>(kernels: Kernels) {
             let mut rng = Stream::new(7, 3);
             let mut fallbacks = 0;
@@ -592,21 +613,7 @@ mod tests {
                     } else {
                         N::ONE
                     };
-                    vs.push(
-                        i as u64,
-                        NewVortex {
-                            x: rng.range(N::ZERO, N::from_int(4)),
-                            y: rng.range(N::ZERO, N::from_int(4)),
-                            radius: rng.range(N::ratio(1, 50), N::ONE),
-                            v_r: rng.range(N::ZERO, vmax),
-                            v_max: vmax,
-                            sign: rng.sign(),
-                            phase: Phase::Fixed,
-                            growth_steps: 1,
-                            decay_step: N::ZERO,
-                            death_speed: N::ZERO,
-                        },
-                    );
+                    vs.push(i as u64, random_vortex(&mut rng, N::ONE, vmax));
                 }
                 let mut view = FieldView::new();
                 view.build_with(&vs, None, kernels);
@@ -624,7 +631,7 @@ mod tests {
                         }
                     }
                 }
-                // The particles' form, eight points at a time (and a tail of three), with
+                // The particles' form, blocks of points (and a tail of three), with
                 // points near the centres and cores too (n2 between the core bounds).
                 let mut xs: Vec<N> = (0..67)
                     .map(|_| rng.range(N::ZERO, N::from_int(4)))
@@ -666,37 +673,29 @@ mod tests {
         }
     }
 
-    /// The particles' form on blocks of eight points close together, where the lanes
-    /// kernels' plan sends most vortices down its fast loop (`rankine_lanes::Plan`): each
-    /// point's sums are the scalar rules', saturations counted alike, with points on their
-    /// box's corners and some at offsets (2^j, 2^j) raw from a centre and next to it (n2 a
-    /// power of two: the edge of the plan's two binades).
+    /// The particles' form on blocks of 32 points close together, where the lanes kernels'
+    /// plan sends most vortices down its fast loop (`rankine_lanes::Plan`): each point's
+    /// sums are the scalar rules', saturations counted alike, with points on their box's
+    /// corners and some at offsets (2^j, 2^j) raw from a centre and next to it (n2 a power
+    /// of two: the edge of the plan's two binades); 300 vortices (more than a plan's batch
+    /// of each sign), weak, then with strong ones that saturate (the kernel's checks on).
     #[test]
     fn tight_blocks_equal_scalar_rules() {
         use crate::field::FieldView;
         use crate::num::vector::{Kernels, Path};
-        use crate::num::{sat, Real, I16F16, I24F8};
-        use crate::rng::Stream;
-        use crate::state::{NewVortex, Phase, Vortices};
-        fn run<N: Real>(kernels: Kernels) {
+        use crate::num::{sat, I16F16, I24F8};
+        use crate::state::Vortices;
+        fn run<N: Real>(kernels: Kernels, strong: bool) {
             let mut rng = Stream::new(11, 5);
             let mut vs = Vortices::<N>::new();
-            for i in 0..60 {
-                vs.push(
-                    i as u64,
-                    NewVortex {
-                        x: rng.range(N::ZERO, N::from_int(4)),
-                        y: rng.range(N::ZERO, N::from_int(4)),
-                        radius: rng.range(N::ratio(1, 50), N::ratio(1, 2)),
-                        v_r: rng.range(N::ZERO, N::ONE),
-                        v_max: N::ONE,
-                        sign: rng.sign(),
-                        phase: Phase::Fixed,
-                        growth_steps: 1,
-                        decay_step: N::ZERO,
-                        death_speed: N::ZERO,
-                    },
-                );
+            // Some 150 of each sign: more than a plan's batch. Strong ones (every seventh)
+            // saturate near their centres and turn the kernel's checks on.
+            for i in 0..300 {
+                let v_max = match strong && i % 7 == 0 {
+                    true => N::MAX.mul_ratio(9, 10),
+                    false => N::ONE,
+                };
+                vs.push(i as u64, random_vortex(&mut rng, N::ratio(1, 2), v_max));
             }
             let mut view = FieldView::new();
             view.build_with(&vs, None, kernels);
@@ -746,6 +745,12 @@ mod tests {
                 s_want += s;
             }
             assert_eq!(s_got, s_want, "{}", N::NAME);
+            assert_eq!(
+                s_want > 0,
+                strong,
+                "{}: saturations only with strong vortices",
+                N::NAME
+            );
             if let Some((fast, all)) = view.fast_pairs_of(&xs, &ys) {
                 assert!(fast * 4 > all && fast < all, "{}: {fast} of {all}", N::NAME);
             }
@@ -754,8 +759,10 @@ mod tests {
             println!("skipped: kernels {} (this CPU does not run them)", p.name());
         }
         for kernels in Kernels::available().into_iter().filter(|k| k.vector()) {
-            run::<I16F16>(kernels);
-            run::<I24F8>(kernels);
+            for strong in [false, true] {
+                run::<I16F16>(kernels, strong);
+                run::<I24F8>(kernels, strong);
+            }
         }
     }
 

@@ -146,6 +146,15 @@ impl<S: L8, const F: i32> Frame<S, F> {
     fn round(&self, s: S, p: S::V) -> S::V {
         s.sub(self.round_lifted(s, p, p), s.splat(self.lift))
     }
+
+    /// The lanes where either of two lifted terms (`round_lifted`'s) leaves i32: there the
+    /// scalar rules saturate.
+    #[inline(always)]
+    fn too_wide(&self, s: S, rx: S::V, ry: S::V) -> S::M {
+        let lift = s.splat(self.lift);
+        let (tx, ty) = (s.sub(rx, lift), s.sub(ry, lift));
+        s.gt(s.max(s.abs(tx), s.abs(ty)), self.max)
+    }
 }
 
 /// `rankine_avx512::sum` on lanes: (Σ vx, Σ vy) at (px, py) over every vortex but `skip`
@@ -209,12 +218,12 @@ fn sum_f<S: L8, const F: i32>(s: S, w: &Wide, px: i32, py: i32, skip: usize) -> 
     Some((s.reduce_add(ax), s.reduce_add(ay)))
 }
 
-/// `rankine_avx512::sum_block` on lanes: the sums at eight points over every vortex, N
-/// points at a time, or `None` where a pair needs the scalar rules. `CHECK`: look for
+/// `rankine_avx512::sum_block` on lanes: the sums at M points (8 or `PLANNED`) over every
+/// vortex, N points at a time, or `None` where a pair needs the scalar rules. `CHECK`: look for
 /// saturating lanes (off where `cannot_saturate` holds for every vortex). The caller has
 /// checked the bounds and that Ω and Γ agree in sign.
 ///
-/// The N points' bounding box first sorts the vortices ([`Plan`]): those it shows to have
+/// The M points' bounding box first sorts the vortices ([`Plan`]): those it shows to have
 /// every point in the tail, n2 within two known binades and the offsets' signs fixed take
 /// a shorter pair loop (no core test, two operations for the leading zeros, no sign tests
 /// in the rounding); the rest take the full one. Either gives each lane the same bits, and
@@ -351,7 +360,8 @@ impl Plan {
     ///
     /// Per vortex, with the centre (cx, cy): a = x0 - cx and b = cx - x1 (a + b = x0 - x1 <=
     /// 0); where max(a, b) > 0 the centre lies beyond the box in x, every |dx| is at least
-    /// that and at most x1 - x0 - max(a, b), and dx < 0 exactly where b > 0. So n2 lies in
+    /// that and at most x1 - x0 + max(a, b) (the code keeps its negation, x0 - x1 -
+    /// max(a, b), whose square is the same), and dx < 0 exactly where b > 0. So n2 lies in
     /// [lo, hi] from those bounds, every point is in the tail where lo >= `outside` (the
     /// core's outer bound, `BySign`), and with L the leading zeros of hi, n2 has L or L + 1
     /// leading zeros where lo >= 2^(62 - L). Both bounds are exact integers (|dx| < 2^(F+6)
@@ -517,10 +527,7 @@ fn fast_pairs<S: L8, const CHECK: bool, const F: i32>(
         let rx = s.srli::<F>(s.add(s.mul_i32(q, dy), s.splat(plan.hy[p])));
         let ry = s.srli::<F>(s.add(s.mul_i32(q, dx), s.splat(plan.hx[p])));
         if CHECK {
-            let lift = s.splat(fr.lift);
-            let (tx, ty) = (s.sub(rx, lift), s.sub(ry, lift));
-            let wide = s.max(s.abs(tx), s.abs(ty));
-            bad = s.or(bad, s.or(big, s.gt(wide, fr.max)));
+            bad = s.or(bad, s.or(big, fr.too_wide(s, rx, ry)));
         }
         sx = s.add(sx, rx);
         sy = s.add(sy, ry);
@@ -573,10 +580,7 @@ fn slow_pairs<S: L8, const CHECK: bool, const F: i32>(
         let rx = fr.round_lifted(s, s.mul_i32(c, dy), dy);
         let ry = fr.round_lifted(s, s.mul_i32(c, dx), dx);
         if CHECK {
-            let lift = s.splat(fr.lift);
-            let (tx, ty) = (s.sub(rx, lift), s.sub(ry, lift));
-            let wide = s.max(s.abs(tx), s.abs(ty));
-            bad = s.or(bad, s.or(s.andnot(big, inside), s.gt(wide, fr.max)));
+            bad = s.or(bad, s.or(s.andnot(big, inside), fr.too_wide(s, rx, ry)));
         }
         sx = s.add(sx, rx);
         sy = s.add(sy, ry);

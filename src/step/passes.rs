@@ -110,10 +110,10 @@ pub(super) fn particle_field<N: Real>(e: &mut Engine<N>) -> Tally {
 
 /// The exact field taken in the grid's cell order (a permutation of the particles, from
 /// this substep's grid pass; any permutation gives the same bits), then put back in
-/// particle order with the wind. Eight points in a row of the order lie close together,
-/// and their bounding box lets the vector kernel take its shorter loop for nearly every
-/// vortex (`field::rankine_lanes`); in particle order (birth order) the eight are spread
-/// over the source.
+/// particle order with the wind. The kernel's blocks of 32 points in a row of the order lie
+/// close together, and their bounding box lets it take its shorter loop for nearly every
+/// vortex (`field::rankine_lanes`); in particle order (birth order) a block is spread over
+/// the source.
 fn field_in_cells<N: Real>(ps: &crate::state::Particles<N>, sc: &mut Scratch<N>) {
     const C: usize = interaction::CHUNK;
     let (view, grid, wind) = (&sc.view, &sc.grid, sc.wind);
