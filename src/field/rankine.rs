@@ -187,10 +187,8 @@ impl<N: Real> FieldView<N> {
     ) {
         let l = N::LANES.expect("the vector kernel runs on formats with lanes");
         let (rx, ry) = ((l.raw)(&xs[i..i + M]), (l.raw)(&ys[i..i + M]));
-        let (px, py): (&[i32; M], &[i32; M]) = match (rx.try_into(), ry.try_into()) {
-            (Ok(px), Ok(py)) => (px, py),
-            _ => unreachable!("M raw values of M points"),
-        };
+        let px: &[i32; M] = rx.try_into().expect("M raw values of M points");
+        let py: &[i32; M] = ry.try_into().expect("M raw values of M points");
         match rankine_avx512::sum_block::<M>(&self.wide, px, py, plan) {
             Some((ax, ay)) => {
                 for k in 0..M {
