@@ -20,6 +20,7 @@ pub mod rng;
 #[cfg(feature = "output")]
 pub mod run;
 pub mod scene;
+pub mod skip;
 pub mod state;
 pub mod step;
 pub mod vortex;

@@ -16,7 +16,7 @@ fn repo() -> PathBuf {
 fn bash_missing() -> bool {
     let found = Command::new("bash").arg("-c").arg("true").output();
     if found.is_err() {
-        eprintln!("SKIPPED: no bash");
+        kaen::skip::skipped("no bash");
     }
     found.is_err()
 }

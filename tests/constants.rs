@@ -101,10 +101,10 @@ fn check<N: Real>(scene: &str, what: &str, got: N, exact: &Q, checked: &mut usiz
 fn constants_of<N: Real>(name: &str, sc: &Scene) -> usize {
     let Ok(p) = Params::<N>::from_scene(sc) else {
         // The format cannot hold the scene (I24F8 and the scenes' dt): nothing to check.
-        println!(
-            "skipped: {name} in {} (the format refuses the scene)",
+        kaen::skip::skipped(format_args!(
+            "{name} in {} (the format refuses the scene)",
             N::NAME
-        );
+        ));
         return 0;
     };
     let mut n = 0;

@@ -225,7 +225,7 @@ fn kaen_run_dump_every_writes_the_dumps_numpy_reads() {
             String::from_utf8_lossy(&ex.stderr)
         );
     } else {
-        println!("skipped: numpy.load of a dump (no Python with NumPy on this machine); the bytes were checked against the formats above");
+        kaen::skip::skipped("numpy.load of a dump (no Python with NumPy on this machine); the bytes were checked against the formats above");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -163,7 +163,7 @@ fn a_symbolic_link_is_refused_and_its_target_kept() {
         assert_eq!(names(&thesis), ["chapter1.tex"]);
     }
     #[cfg(not(unix))]
-    println!("skipped: symbolic links are tested on unix only");
+    kaen::skip::skipped("symbolic links are tested on unix only");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -211,7 +211,7 @@ fn kaen_replaces_its_own_output_and_leaves_nothing_beside_it() {
 #[test]
 fn a_stale_partial_of_a_dead_run_is_removed_and_reported() {
     if !Path::new("/proc/self").exists() {
-        println!("skipped: no /proc, so a dead process cannot be told from a live one");
+        kaen::skip::skipped("no /proc, so a dead process cannot be told from a live one");
         return;
     }
     let d = place("stale");

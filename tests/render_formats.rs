@@ -52,7 +52,7 @@ fn the_ridge_peak_is_the_formula_in_every_format() {
     let mut formats = 0;
     for f in Numeric::ALL {
         let Some((_, peak)) = kaen::with_numeric!(f, N => frame::<N>("fig07_ridge", 12)) else {
-            println!("skipped: {} refuses fig07_ridge's dt", f.name());
+            kaen::skip::skipped(format_args!("{} refuses fig07_ridge's dt", f.name()));
             continue;
         };
         assert!((52424..=52432).contains(&peak), "{}: peak {peak}", f.name());

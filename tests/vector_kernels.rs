@@ -17,7 +17,10 @@ use kaen::step::final_hash;
 /// The vector paths this CPU runs, printing those it does not.
 fn vector_paths() -> Vec<Kernels> {
     for p in Path::ALL.into_iter().filter(|p| !p.available()) {
-        println!("skipped: kernels {} (this CPU does not run them)", p.name());
+        kaen::skip::skipped(format_args!(
+            "kernels {} (this CPU does not run them)",
+            p.name()
+        ));
     }
     Kernels::available()
         .into_iter()
@@ -29,7 +32,7 @@ fn vector_paths() -> Vec<Kernels> {
 fn vector_kernels_change_no_bit() {
     let paths = vector_paths();
     if paths.is_empty() {
-        println!("skipped: no vector kernels on this machine, only the scalar path exists");
+        kaen::skip::skipped("no vector kernels on this machine, only the scalar path exists");
         return;
     }
     let names = experiment_names();

@@ -665,7 +665,10 @@ mod tests {
             assert!(fallbacks > 0, "{}: no saturating case", N::NAME);
         }
         for p in Path::ALL.into_iter().filter(|p| !p.available()) {
-            println!("skipped: kernels {} (this CPU does not run them)", p.name());
+            crate::skip::skipped(format_args!(
+                "kernels {} (this CPU does not run them)",
+                p.name()
+            ));
         }
         for kernels in Kernels::available().into_iter().filter(|k| k.vector()) {
             run::<I16F16>(kernels);
@@ -756,7 +759,10 @@ mod tests {
             }
         }
         for p in Path::ALL.into_iter().filter(|p| !p.available()) {
-            println!("skipped: kernels {} (this CPU does not run them)", p.name());
+            crate::skip::skipped(format_args!(
+                "kernels {} (this CPU does not run them)",
+                p.name()
+            ));
         }
         for kernels in Kernels::available().into_iter().filter(|k| k.vector()) {
             for strong in [false, true] {
@@ -774,7 +780,7 @@ mod tests {
     fn tail_quotient_is_the_scalar_rule() {
         use std::arch::x86_64::*;
         if !has_avx512() {
-            println!("skipped: this CPU has no AVX-512");
+            crate::skip::skipped("this CPU has no AVX-512");
             return;
         }
         let mut s = 0x2545_f491_4f6c_dd1du64;

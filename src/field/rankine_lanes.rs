@@ -727,7 +727,7 @@ mod tests {
             match Avx2::new() {
                 // SAFETY: the token says the CPU has AVX2.
                 Some(s) => unsafe { run(s) },
-                None => println!("skipped: AVX2 (this CPU has none)"),
+                None => crate::skip::skipped("AVX2 (this CPU has none)"),
             }
         }
         #[cfg(target_arch = "aarch64")]
@@ -736,7 +736,7 @@ mod tests {
                 check_both(s, "neon");
                 check_both(Twice(s), "twice neon");
             }
-            None => println!("skipped: NEON (this CPU has none)"),
+            None => crate::skip::skipped("NEON (this CPU has none)"),
         }
     }
 
@@ -900,7 +900,7 @@ mod tests {
             match Avx2::new() {
                 // SAFETY: the token says the CPU has AVX2.
                 Some(s) => unsafe { run(s) },
-                None => println!("skipped: AVX2 (this CPU has none)"),
+                None => crate::skip::skipped("AVX2 (this CPU has none)"),
             }
         }
         #[cfg(target_arch = "aarch64")]
@@ -909,7 +909,7 @@ mod tests {
                 same::<_, 16>(s, "neon");
                 same::<_, 8>(s, "neon");
             }
-            None => println!("skipped: NEON (this CPU has none)"),
+            None => crate::skip::skipped("NEON (this CPU has none)"),
         }
     }
 }

@@ -442,7 +442,7 @@ mod tests {
         if Path::new("/proc/self").exists() {
             assert!(!dead.exists());
         } else {
-            println!("skipped: no /proc, so dead processes cannot be told from live ones");
+            crate::skip::skipped("no /proc, so dead processes cannot be told from live ones");
         }
         assert!(foreign.join("data.txt").exists());
         o.discard();

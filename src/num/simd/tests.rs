@@ -192,7 +192,7 @@ fn avx2_lanes_are_the_portable_ones() {
         ops(s, a, b, c, bits)
     }
     let Some(s) = Avx2::new() else {
-        println!("skipped: this CPU has no AVX2");
+        crate::skip::skipped("this CPU has no AVX2");
         return;
     };
     // SAFETY: the token says the CPU has AVX2.
@@ -210,7 +210,7 @@ fn avx2_lanes_are_the_portable_ones() {
 fn neon_lanes_are_the_portable_ones() {
     use super::Neon;
     let Some(s) = Neon::new() else {
-        println!("skipped: this CPU has no NEON");
+        crate::skip::skipped("this CPU has no NEON");
         return;
     };
     compare::<4>("neon", |a, b, c, m| ops(s, a, b, c, m));
