@@ -17,6 +17,8 @@ pub mod ramp;
 #[cfg(feature = "output")]
 pub mod raster;
 #[cfg(all(feature = "output", target_arch = "x86_64"))]
+mod raster_avx2;
+#[cfg(all(feature = "output", target_arch = "x86_64"))]
 mod raster_avx512;
 #[cfg(feature = "output")]
 pub mod streamlines;

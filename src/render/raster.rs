@@ -71,8 +71,8 @@ const CHUNK: usize = 4096;
 /// vectors have grown), and the skirt's constants for the last w drawn.
 #[derive(Debug)]
 pub struct Raster {
-    /// Whether to run the AVX-512 kernel where the CPU has it.
-    lanes: bool,
+    /// The vector kernel of the fast tier, if one runs.
+    lanes: Option<Lanes>,
     pen: Option<Pen>,
     /// The chunks of the input: (step, its first segment).
     chunks: Vec<(usize, usize)>,
@@ -145,24 +145,42 @@ impl Default for Raster {
 }
 
 impl Raster {
-    /// The AVX-512 kernel where the CPU has it (F, DQ, VL, IFMA) and the run's kernels are
-    /// AVX-512 (`KAEN_VECTOR` unset or `avx512`); the same bits either way.
+    /// The vector kernel of the run's kernels (`KAEN_VECTOR`, else the best the CPU has):
+    /// AVX-512 where the CPU has its F, DQ, VL and IFMA, else AVX2; none for the scalar
+    /// path. The same bits either way.
     pub fn new() -> Raster {
-        Raster::with_lanes(crate::num::vector::Kernels::default_for_run().avx512())
+        use crate::num::vector::{Kernels, Path};
+        let lanes = match Kernels::default_for_run().path() {
+            Path::Avx512 => Lanes::best(),
+            Path::Avx2 => Lanes::Avx2.on_cpu(),
+            _ => None,
+        };
+        Raster::with_kernel(lanes)
     }
 
-    /// The AVX-512 kernel if `lanes` and the CPU has it, else the scalar code only.
+    /// The best vector kernel the CPU has if `lanes`, else the scalar code only.
     pub fn with_lanes(lanes: bool) -> Raster {
+        Raster::with_kernel(if lanes { Lanes::best() } else { None })
+    }
+
+    /// The fast tier by kernel `lanes` (which the CPU must have: see [`Lanes::on_cpu`]), or
+    /// by the scalar code only.
+    pub fn with_kernel(lanes: Option<Lanes>) -> Raster {
         Raster {
-            lanes: lanes && cpu_has_lanes(),
+            lanes: lanes.and_then(Lanes::on_cpu),
             pen: None,
             chunks: Vec::new(),
             bins: Vec::new(),
         }
     }
 
-    /// Whether the AVX-512 kernel runs.
+    /// Whether a vector kernel runs.
     pub fn lanes(&self) -> bool {
+        self.lanes.is_some()
+    }
+
+    /// The vector kernel that runs, if any.
+    pub fn kernel(&self) -> Option<Lanes> {
         self.lanes
     }
 
@@ -226,7 +244,7 @@ impl Raster {
         }
         if self.pen.as_ref().map(|p| p.w) != Some(w) {
             self.pen = Pen::new(w, true).map(|mut p| {
-                p.lanes = self.lanes && p.table.is_some();
+                p.lanes = self.lanes.filter(|_| p.table.is_some());
                 p
             });
         }
@@ -278,15 +296,44 @@ impl Raster {
     }
 }
 
-/// Whether the CPU has what the AVX-512 kernel uses.
-fn cpu_has_lanes() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        crate::num::vector::cpu_has_avx512() && std::arch::is_x86_feature_detected!("avx512ifma")
+/// A vector kernel of the fast tier (x86-64 only; other CPUs run the scalar loop).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lanes {
+    /// `raster_avx512`: eight pixels at a time (AVX-512 F, DQ, VL, IFMA).
+    Avx512,
+    /// `raster_avx2`: four pixels at a time.
+    Avx2,
+}
+
+impl Lanes {
+    /// Both, best first.
+    pub const ALL: [Lanes; 2] = [Lanes::Avx512, Lanes::Avx2];
+
+    /// The best kernel the CPU has.
+    pub fn best() -> Option<Lanes> {
+        Lanes::ALL.into_iter().find_map(Lanes::on_cpu)
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+
+    /// `Some(self)` where the CPU has what the kernel uses.
+    pub fn on_cpu(self) -> Option<Lanes> {
+        #[cfg(target_arch = "x86_64")]
+        let has = match self {
+            Lanes::Avx512 => {
+                crate::num::vector::cpu_has_avx512()
+                    && std::arch::is_x86_feature_detected!("avx512ifma")
+            }
+            Lanes::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        has.then_some(self)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Lanes::Avx512 => "avx512",
+            Lanes::Avx2 => "avx2",
+        }
     }
 }
 
@@ -299,8 +346,8 @@ struct Pen {
     div_w: Option<Recip>,
     /// The fast tier's square roots by table, when asked for and w² <= 2^22.
     table: Option<SqrtTable>,
-    /// Whether segments within `LANES_R` run the AVX-512 kernel (with a table only).
-    lanes: bool,
+    /// The kernel segments within `LANES_R` run (with a table only).
+    lanes: Option<Lanes>,
 }
 
 impl Pen {
@@ -310,7 +357,7 @@ impl Pen {
             w2: w.wrapping_mul(w),
             div_w: (w <= FAST_R).then(|| Recip::new(w as u64)),
             table: (table && w <= 1 << 11).then(|| SqrtTable::new((w * w) as u32)),
-            lanes: false,
+            lanes: None,
         })
     }
 }
@@ -611,15 +658,22 @@ fn fast_rows<S: Isqrt>(
     let s = FastSeg::new(p, w);
     let (a, b, d, len2) = (s.a, s.b, s.d, s.len2);
     #[cfg(target_arch = "x86_64")]
-    if s.lanes && pen.lanes {
-        if let Some(t) = &pen.table {
-            // floor((2^64 - 1) / w) >> 12 = floor((2^52 - 1) / w): no multiple of w lies in
-            // between (2^52 - 1, 2^52 - 2^-12], the two numerators over 2^12.
-            let wm = (w, div_w.m >> 12);
-            // SAFETY: `pen.lanes` is set only where the CPU has the kernel's features; the
-            // segment's bound is `s.lanes`, w <= 2^11 where there is a table.
-            unsafe { super::raster_avx512::rows(data, width, row0, (y0, y1), &s, wm, t) };
-            return;
+    if let (true, Some(lanes), Some(t)) = (s.lanes, pen.lanes, &pen.table) {
+        match lanes {
+            Lanes::Avx512 => {
+                // floor((2^64 - 1) / w) >> 12 = floor((2^52 - 1) / w): no multiple of w lies
+                // in between (2^52 - 1, 2^52 - 2^-12], the two numerators over 2^12.
+                let wm = (w, div_w.m >> 12);
+                // SAFETY: `pen.lanes` names only a kernel the CPU has; the segment's bound
+                // is `s.lanes`, w <= 2^11 where there is a table.
+                unsafe { super::raster_avx512::rows(data, width, row0, (y0, y1), &s, wm, t) };
+                return;
+            }
+            Lanes::Avx2 => {
+                // SAFETY: as above.
+                unsafe { super::raster_avx2::rows(data, width, row0, (y0, y1), &s, w, t) };
+                return;
+            }
         }
     }
     let s = s.with_slope();
@@ -923,8 +977,17 @@ mod tests {
                     .unwrap()
             })
             .into();
-        let mut rasters = [Raster::with_lanes(false), Raster::with_lanes(true)];
-        println!("AVX-512 kernel on this CPU: {}", rasters[1].lanes());
+        // The scalar code and every vector kernel this CPU has.
+        let mut rasters = vec![Raster::with_kernel(None)];
+        for k in Lanes::ALL {
+            match k.on_cpu() {
+                Some(k) => rasters.push(Raster::with_kernel(Some(k))),
+                None => crate::skip::skipped(format_args!(
+                    "the {} kernel (this CPU does not have it)",
+                    k.name()
+                )),
+            }
+        }
         for round in 0..300 {
             // The last with several bands (and segments across their edges).
             let sizes = [(1, 1), (7, 5), (37, 23), (64, 48), (130, 97), (40, 300)];
@@ -969,7 +1032,8 @@ mod tests {
                         let mut z = ZBuffer::new(3, 3);
                         z.data.fill(7);
                         pool.install(|| raster.draw(&mut z, width, height, &[x, y], smoke, w));
-                        let (threads, lanes) = (pool.current_num_threads(), raster.lanes());
+                        let threads = pool.current_num_threads();
+                        let lanes = raster.kernel().map_or("scalar", Lanes::name);
                         assert_eq!(
                             z, want,
                             "round {round}, w {w}, {threads} threads, lanes {lanes}"

@@ -1,0 +1,367 @@
+//! The fast tier's pixels by AVX2: four pixels of a row at a time in 64-bit lanes, the same
+//! integers as the scalar loop in `raster.rs` (and as `raster_avx512`, whose layout this
+//! follows). AVX2 has no 52-bit multiplication, so each of the two divisions is a 32 x
+//! 32-bit one with one correction: the squared projection by |d|² ([`DivLen2`]) and the
+//! value by w (`Lanes::div_w`, after splitting ic at a multiple of w; a shift when w is a
+//! power of two, as the default 2 px is). The square root is the scalar table's
+//! (`SqrtTable`), gathered.
+//!
+//! A segment whose box is at most eight pixels wide draws each row as two vectors over the
+//! box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
+//! the maximum as it was. Wider ones draw each row's span, four pixels at a time.
+
+use super::raster::{FastSeg, SqrtTable, SUB_LANES};
+use super::SUB;
+use std::arch::x86_64::*;
+
+/// floor(n / d) for 1 <= d < 2^25 and 0 <= n < d², by a 32-bit reciprocal: with L the bit
+/// length of d, m = floor(2^(30+L) / d) <= 2^31 and a = max(0, 2L - 32) (so n >> a < 2^32),
+/// q0 = floor(floor(n / 2^a) m / 2^(30+L-a)) falls short of n / d by less than
+/// n / 2^(30+L) + 2^(a+1-L) <= 2^-5 + 2^-6 (n < 2^2L, L <= 25), so q0 is floor(n / d) or one
+/// less, and one comparison of the remainder decides. q < d < 2^25 keeps q d in a 32 x 32-bit
+/// product.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct DivLen2 {
+    pub d: i64,
+    pub m: i64,
+    pub a: i64,
+    pub sh: i64,
+}
+
+impl DivLen2 {
+    /// The constants for d in [1, 2^25).
+    pub fn new(d: i64) -> DivLen2 {
+        debug_assert!((1..1 << 25).contains(&d));
+        let l = 64 - (d as u64).leading_zeros() as i64;
+        let a = (2 * l - 32).max(0);
+        DivLen2 {
+            d,
+            m: ((1u64 << (30 + l)) / d as u64) as i64,
+            a,
+            sh: 30 + l - a,
+        }
+    }
+
+    /// The same rule in scalar code (the tests' reference for the lanes).
+    #[cfg(test)]
+    pub fn div(self, n: u64) -> u64 {
+        let q0 = (((n >> self.a) & 0xffff_ffff) * self.m as u64) >> self.sh;
+        let r = n.wrapping_sub(q0 * self.d as u64);
+        q0 + (r >= self.d as u64) as u64
+    }
+}
+
+/// `DivLen2::div` per lane, with the constants broadcast (d, m, a, sh); any value in the
+/// lanes outside its bounds.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn div_len2(&[d, m, a, sh]: &[__m256i; 4], n: __m256i) -> __m256i {
+    let q0 = _mm256_srlv_epi64(_mm256_mul_epu32(_mm256_srlv_epi64(n, a), m), sh);
+    let r = _mm256_sub_epi64(n, _mm256_mul_epu32(q0, d));
+    // r >= d as r > d - 1 (both below 2^63 in the lanes that count).
+    let up = _mm256_cmpgt_epi64(r, _mm256_sub_epi64(d, _mm256_set1_epi64x(1)));
+    _mm256_sub_epi64(q0, up)
+}
+
+/// A segment's constants in lanes.
+struct Lanes<'t> {
+    d0: __m256i,
+    len2: __m256i,
+    div: [__m256i; 4],
+    w: __m256i,
+    w2: __m256i,
+    log_w: __m256i,
+    ic: __m256i,
+    /// ic = ih w + il, and floor(2^32 / w), for a w not a power of two (`value`).
+    ih: __m256i,
+    il: __m256i,
+    m_w: __m256i,
+    table: &'t [u16],
+}
+
+impl Lanes<'_> {
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn new<'t>(s: &FastSeg, w: i64, table: &'t SqrtTable) -> Lanes<'t> {
+        let set = _mm256_set1_epi64x;
+        let q = DivLen2::new(s.len2.max(1));
+        Lanes {
+            d0: set(s.d.0),
+            len2: set(s.len2),
+            div: [set(q.d), set(q.m), set(q.a), set(q.sh)],
+            w: set(w),
+            w2: set(w * w),
+            log_w: set(w.trailing_zeros() as i64),
+            ic: set(s.ic as i64),
+            ih: set(s.ic as i64 / w),
+            il: set(s.ic as i64 % w),
+            m_w: set((1i64 << 32) / w),
+            table: &table.t,
+        }
+    }
+
+    /// The formula's value at four pixels from |ap|², |bp|² and ap . d, in the low dwords;
+    /// the division by w a shift if `POW2` (w a power of two).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn value<const POW2: bool>(&self, ap2: __m256i, bp2: __m256i, dot: __m256i) -> __m128i {
+        let zero = _mm256_setzero_si256();
+        let one = _mm256_set1_epi64x(1);
+        let blend = |m, t, f| _mm256_blendv_epi8(f, t, m);
+        // |ap|² minus the squared projection floor(dot² / |d|²) (< |d|² < 2^25 where it is
+        // used, 0 < dot < |d|²; other lanes take ap2 or bp2); |dot| < 2^25.
+        let proj = div_len2(&self.div, _mm256_mul_epi32(dot, dot));
+        let mid = _mm256_sub_epi64(ap2, proj);
+        let mid = _mm256_and_si256(mid, _mm256_cmpgt_epi64(mid, zero));
+        let dist2 = blend(_mm256_cmpgt_epi64(self.len2, dot), mid, bp2);
+        let dist2 = blend(_mm256_cmpgt_epi64(dot, zero), dist2, ap2);
+        // isqrt(min(dist2, w²)) from the table, as `SqrtTable::isqrt`.
+        let x = blend(_mm256_cmpgt_epi64(dist2, self.w2), self.w2, dist2);
+        let coarse = _mm256_add_epi64(_mm256_srli_epi64::<6>(x), _mm256_set1_epi64x(1008));
+        let fine = _mm256_cmpgt_epi64(_mm256_set1_epi64x(1024), x);
+        let idx = blend(fine, x, coarse);
+        // SAFETY: idx <= index(w²) and the table holds one entry more, so the 4 bytes at
+        // 2 idx are inside it.
+        let g = unsafe { _mm256_i64gather_epi32::<2>(self.table.as_ptr().cast(), idx) };
+        let c = _mm256_cvtepu32_epi64(_mm_and_si128(g, _mm_set1_epi32(0xffff)));
+        // isqrt = c + [(c + 1)² <= x] = (c + 1) - [(c + 1)² > x].
+        let c1 = _mm256_add_epi64(c, one);
+        let dist = _mm256_add_epi64(c1, _mm256_cmpgt_epi64(_mm256_mul_epu32(c1, c1), x));
+        // floor(ic t / w) for t = w - dist in [0, w]: the quotient <= ic < 2^32.
+        let t = _mm256_sub_epi64(self.w, dist);
+        let v = if POW2 {
+            // The product < 2^44.
+            _mm256_srlv_epi64(_mm256_mul_epu32(self.ic, t), self.log_w)
+        } else {
+            self.div_w(t)
+        };
+        // The low dwords of the four lanes.
+        let lo = _mm256_permutevar8x32_epi32(v, _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0));
+        _mm256_castsi256_si128(lo)
+    }
+
+    /// floor(ic t / w) for t in [0, w], w <= 2^11 not a power of two (so w >= 3): with
+    /// ic = ih w + il it is ih t + floor(il t / w), and il t < 2^22; m = floor(2^32 / w) <
+    /// 2^31 gives q0 = floor(il t m / 2^32), short of il t / w by less than il t / 2^32 <
+    /// 2^-10, so q0 is the quotient or one less, and the remainder decides.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn div_w(&self, t: __m256i) -> __m256i {
+        let n = _mm256_mul_epu32(self.il, t);
+        let q0 = _mm256_srli_epi64::<32>(_mm256_mul_epu32(n, self.m_w));
+        let r = _mm256_sub_epi64(n, _mm256_mul_epu32(q0, self.w));
+        let up = _mm256_cmpgt_epi64(r, _mm256_sub_epi64(self.w, _mm256_set1_epi64x(1)));
+        _mm256_add_epi64(_mm256_mul_epu32(self.ih, t), _mm256_sub_epi64(q0, up))
+    }
+}
+
+/// The dword mask of the first `n` (<= 4) of four pixels.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn first(n: usize) -> __m128i {
+    _mm_cmpgt_epi32(_mm_set1_epi32(n as i32), _mm_setr_epi32(0, 1, 2, 3))
+}
+
+/// The larger of each of the four pixels at `p` (those of mask k) and `v`.
+///
+/// # Safety
+/// The pixels of k must lie in one slice from `p`.
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn max_into(p: *mut u32, k: __m128i, v: __m128i) {
+    // SAFETY: as the caller promises; the masked-out pixels are neither read nor written.
+    unsafe {
+        let old = _mm_maskload_epi32(p.cast(), k);
+        _mm_maskstore_epi32(p.cast(), k, _mm_max_epu32(old, v));
+    }
+}
+
+/// Draws the rows y0..=y1 of segment `s` (bound `s.lanes`) into `data`, which starts at row
+/// `row0`, with skirt half-width w (<= 2^11) and w's square-root table.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn rows(
+    data: &mut [u32],
+    width: usize,
+    row0: i64,
+    (y0, y1): (i64, i64),
+    s: &FastSeg,
+    w: i64,
+    table: &SqrtTable,
+) {
+    debug_assert!(s.lanes && (1..=1 << 11).contains(&w));
+    let l = Lanes::new(s, w, table);
+    let narrow = s.x1 - s.x0 < SUB_LANES;
+    // A skirt of a power of two (the default's 2 px among them) divides by a shift.
+    match (narrow, w.count_ones() == 1) {
+        (true, true) => box_rows::<true>(data, width, row0, (y0, y1), s, &l),
+        (true, false) => box_rows::<false>(data, width, row0, (y0, y1), s, &l),
+        (false, true) => span_rows::<true>(data, width, row0, (y0, y1), &s.with_slope(), w, &l),
+        (false, false) => span_rows::<false>(data, width, row0, (y0, y1), &s.with_slope(), w, &l),
+    }
+}
+
+/// A segment whose box is at most eight pixels wide: every row is two vectors over the box,
+/// without spans or branches (the pixels of the box outside the skirt take 0, which changes
+/// nothing), and what depends on x alone is computed once.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn box_rows<const POW2: bool>(
+    data: &mut [u32],
+    width: usize,
+    row0: i64,
+    (y0, y1): (i64, i64),
+    s: &FastSeg,
+    l: &Lanes,
+) {
+    let set = _mm256_set1_epi64x;
+    let (a, d) = (s.a, s.d);
+    let n = (s.x1 - s.x0 + 1) as usize;
+    let k = [first(n.min(4)), first(n.saturating_sub(4))];
+    let apx0 = s.x0 * SUB + SUB / 2 - a.0;
+    // Signed 32 x 32-bit products: |apx|, |bpx| < 2^12 in the box.
+    let lane = |h: i64| _mm256_setr_epi64x(4 * h, 4 * h + 1, 4 * h + 2, 4 * h + 3);
+    let apx = [0, 1].map(|h| _mm256_add_epi64(set(apx0), _mm256_mul_epi32(lane(h), set(SUB))));
+    let bpx = apx.map(|v| _mm256_sub_epi64(v, l.d0));
+    let (apx2, bpx2) = (
+        apx.map(|v| _mm256_mul_epi32(v, v)),
+        bpx.map(|v| _mm256_mul_epi32(v, v)),
+    );
+    let mut apy = y0 * SUB + SUB / 2 - a.1;
+    let lane_dot = [0, 1].map(|h| _mm256_mul_epi32(lane(h), set(SUB * d.0)));
+    let mut dot0 = apx0 * d.0 + apy * d.1;
+    let rows = &mut data[(y0 - row0) as usize * width..(y1 - row0 + 1) as usize * width];
+    for row in rows.chunks_exact_mut(width) {
+        let bpy = apy - d.1;
+        let row = &mut row[s.x0 as usize..=s.x1 as usize];
+        for h in 0..(n > 4) as usize + 1 {
+            let ap2 = _mm256_add_epi64(apx2[h], set(apy * apy));
+            let bp2 = _mm256_add_epi64(bpx2[h], set(bpy * bpy));
+            let dot = _mm256_add_epi64(set(dot0), lane_dot[h]);
+            let v = l.value::<POW2>(ap2, bp2, dot);
+            // SAFETY: the lanes of k[h] are the pixels 4h.. of `row`.
+            unsafe { max_into(row.as_mut_ptr().add(4 * h), k[h], v) };
+        }
+        apy += SUB;
+        dot0 += SUB * d.1;
+    }
+}
+
+/// A wider segment: each row over its span, four pixels at a time.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn span_rows<const POW2: bool>(
+    data: &mut [u32],
+    width: usize,
+    row0: i64,
+    (y0, y1): (i64, i64),
+    s: &FastSeg,
+    w: i64,
+    l: &Lanes,
+) {
+    let set = _mm256_set1_epi64x;
+    let (a, b, d) = (s.a, s.b, s.d);
+    let lane = _mm256_setr_epi64x(0, 1, 2, 3);
+    let lane_x = _mm256_mul_epi32(lane, set(SUB));
+    let lane_dot = _mm256_mul_epi32(lane, set(SUB * d.0));
+    let (step_x, step_dot) = (set(4 * SUB), set(4 * SUB * d.0));
+    for py in y0..=y1 {
+        let Some((first_px, last)) = s.span(py, w) else {
+            continue;
+        };
+        let yc = py * SUB + SUB / 2;
+        let (apy, bpy) = (yc - a.1, yc - b.1);
+        let (apy2, bpy2) = (set(apy * apy), set(bpy * bpy));
+        let apx0 = first_px * SUB + SUB / 2 - a.0;
+        let mut apx = _mm256_add_epi64(set(apx0), lane_x);
+        let mut dot = _mm256_add_epi64(set(apx0 * d.0 + apy * d.1), lane_dot);
+        let row = &mut data[(py - row0) as usize * width..][first_px as usize..=last as usize];
+        let n = row.len();
+        let mut j = 0;
+        while j < n {
+            let k = first((n - j).min(4));
+            // Signed 32 x 32-bit products: |apx|, |bpx| < 2^12.
+            let ap2 = _mm256_add_epi64(_mm256_mul_epi32(apx, apx), apy2);
+            let bpx = _mm256_sub_epi64(apx, l.d0);
+            let bp2 = _mm256_add_epi64(_mm256_mul_epi32(bpx, bpx), bpy2);
+            let v = l.value::<POW2>(ap2, bp2, dot);
+            // SAFETY: j < n, and the lanes of k are the pixels j..n of the row.
+            unsafe { max_into(row.as_mut_ptr().add(j), k, v) };
+            apx = _mm256_add_epi64(apx, step_x);
+            dot = _mm256_add_epi64(dot, step_dot);
+            j += 4;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (n, d) with n < d²: every d below 2^12 and random ones up to 2^25, each with the
+    /// numerators next to multiples of d (where a quotient one short would show) and at
+    /// the top of the range.
+    fn cases() -> Vec<(u64, u64)> {
+        let mut r = crate::rng::Stream::new(5, 2);
+        let ds = (1..1 << 12).chain((0..20_000).map(|_| 1 + r.below((1 << 25) - 1)));
+        let mut v = Vec::new();
+        for d in ds.collect::<Vec<u64>>() {
+            let top = d * d;
+            for k in [1, 2, d / 2 + 1, d - 1, r.below(d) + 1] {
+                let k = k.min(d - 1).max(1);
+                for n in [k * d - 1, k * d, k * d + 1, top - 1, r.below(top)] {
+                    if n < top {
+                        v.push((n, d));
+                    }
+                }
+            }
+            v.push((0, d));
+        }
+        v
+    }
+
+    #[test]
+    fn the_projection_division_is_exact() {
+        let cases = cases();
+        for &(n, d) in &cases {
+            assert_eq!(DivLen2::new(d as i64).div(n), n / d, "{n} / {d}");
+        }
+        let Some(_) = super::super::raster::Lanes::Avx2.on_cpu() else {
+            crate::skip::skipped(
+                "AVX2's division (this CPU has no AVX2); the scalar rule was checked",
+            );
+            return;
+        };
+        for c in cases.chunks(4) {
+            let q = DivLen2::new(c[0].1 as i64);
+            // One divisor a vector: the lanes of a segment share theirs.
+            let ns: Vec<u64> = c
+                .iter()
+                .map(|&(n, d)| if d == c[0].1 { n } else { 0 })
+                .collect();
+            let mut out = [0u64; 4];
+            // SAFETY: the CPU has AVX2 (checked above).
+            unsafe { lanes_div(q, &ns, &mut out) };
+            for (k, &n) in ns.iter().enumerate() {
+                assert_eq!(out[k], n / q.d as u64, "{n} / {}", q.d);
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn lanes_div(q: DivLen2, ns: &[u64], out: &mut [u64; 4]) {
+        let set = _mm256_set1_epi64x;
+        let mut n = [0i64; 4];
+        for (a, &b) in n.iter_mut().zip(ns) {
+            *a = b as i64;
+        }
+        let div = [set(q.d), set(q.m), set(q.a), set(q.sh)];
+        // SAFETY: 32-byte unaligned loads and stores of four i64.
+        unsafe {
+            let v = div_len2(&div, _mm256_loadu_si256(n.as_ptr().cast()));
+            _mm256_storeu_si256(out.as_mut_ptr().cast(), v);
+        }
+    }
+}
