@@ -6,7 +6,7 @@
 //! smoke in front dims both. In 2D there is no depth order: smoke behind a flame is not drawn.
 
 use super::filter::low_pass;
-use super::raster::{Raster, ZBuffer, BAND};
+use super::raster::{Lanes, Raster, ZBuffer, BAND};
 use super::streamlines::{Segment, ToPixels};
 use super::RenderOpts;
 use super::Snapshot;
@@ -82,8 +82,25 @@ pub fn compose_into(
     o: &RenderOpts,
     rgb: &mut Vec<u8>,
 ) -> u64 {
-    let lanes = crate::num::vector::Kernels::default_for_run().avx512() && cpu_has_lanes();
-    compose_with(bg, flame, smoke, o, rgb, lanes)
+    compose_with(bg, flame, smoke, o, rgb, kernel_for_run())
+}
+
+/// The compositing kernel of the run's kernels (`KAEN_VECTOR`, else the best the CPU
+/// has): AVX-512 where the CPU has its F, BW and VBMI, else AVX2; none for the scalar path.
+fn kernel_for_run() -> Option<Lanes> {
+    let path = crate::num::vector::Kernels::default_for_run().path();
+    Lanes::for_path(path, |l| cpu_has(l).then_some(l))
+}
+
+/// Whether the CPU has what compositing kernel `l` uses.
+pub(super) fn cpu_has(l: Lanes) -> bool {
+    match l {
+        Lanes::Avx512 => cpu_has_lanes(),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+        #[cfg(not(target_arch = "x86_64"))]
+        Lanes::Avx2 => false,
+    }
 }
 
 /// Whether the CPU has what the AVX-512 compositing uses.
@@ -100,14 +117,15 @@ pub(super) fn cpu_has_lanes() -> bool {
     }
 }
 
-/// [`compose_into`], by AVX-512 if `lanes` (which the CPU must then have).
+/// [`compose_into`], by kernel `lanes` (which the CPU must then have: [`cpu_has`]) or by
+/// the scalar code only.
 fn compose_with(
     bg: &[[u8; 3]],
     flame: &[u32],
     smoke: &[u32],
     o: &RenderOpts,
     rgb: &mut Vec<u8>,
-    lanes: bool,
+    lanes: Option<Lanes>,
 ) -> u64 {
     let n = bg.len();
     let (flame, smoke) = (&flame[..n], &smoke[..n]);
@@ -124,21 +142,27 @@ fn compose_with(
         .sum()
 }
 
-/// eq. (15) on a run of pixels: the lanes' share first, if `lanes`, then the rest.
+/// eq. (15) on a run of pixels: the kernel's share first, if `lanes`, then the rest.
 fn compose_chunk(
     out: &mut [u8],
     bg: &[[u8; 3]],
     (flame, smoke): (&[u32], &[u32]),
     (ft, st): (&[u32], &[u32]),
     k_q16: i64,
-    lanes: bool,
+    lanes: Option<Lanes>,
 ) -> u64 {
     #[cfg(target_arch = "x86_64")]
-    let (done, mut clamped) = if lanes && (0..=super::composite_avx512::MAX_K).contains(&k_q16) {
-        // SAFETY: `lanes` only where the CPU has the kernel's features.
-        unsafe { super::composite_avx512::compose(out, bg, (flame, smoke), (ft, st), k_q16) }
-    } else {
-        (0, 0u64)
+    let (done, mut clamped) = match lanes {
+        _ if !(0..=super::composite_avx512::MAX_K).contains(&k_q16) => (0, 0u64),
+        // SAFETY: `lanes` names only a kernel the CPU has.
+        Some(Lanes::Avx512) => unsafe {
+            super::composite_avx512::compose(out, bg, (flame, smoke), (ft, st), k_q16)
+        },
+        // SAFETY: as above.
+        Some(Lanes::Avx2) => unsafe {
+            super::composite_avx2::compose(out, bg, (flame, smoke), (ft, st), k_q16)
+        },
+        None => (0, 0u64),
     };
     #[cfg(not(target_arch = "x86_64"))]
     let (done, mut clamped) = {
@@ -412,14 +436,24 @@ mod tests {
         (rgb, clamped)
     }
 
-    /// The scalar and the AVX-512 compositing equal the reference on random pixels, every
-    /// smoke height (all of t), sizes off the lanes' multiple of 16, and k from 0 to past
-    /// the lanes' bound (where the scalar code takes over).
+    /// The scalar and every vector compositing the CPU has equal the reference on random
+    /// pixels, every smoke height (all of t), sizes off the kernels' multiples of 16 and 8
+    /// (and AVX2's last two pixels), and k from 0 to past the kernels' bound (where the
+    /// scalar code takes over).
     #[test]
     fn compositing_equals_the_reference() {
         let mut r = crate::rng::Stream::new(13, 4);
-        let lanes = cpu_has_lanes();
-        println!("AVX-512 compositing on this CPU: {lanes}");
+        let mut kernels = vec![None];
+        for l in Lanes::ALL {
+            if cpu_has(l) {
+                kernels.push(Some(l));
+            } else {
+                crate::skip::skipped(format_args!(
+                    "the {} compositing (this CPU does not have it)",
+                    l.name()
+                ));
+            }
+        }
         let value = |r: &mut crate::rng::Stream| match r.below(5) {
             0 => 0,
             1 => r.below(1 << 32) as u32,
@@ -439,7 +473,8 @@ mod tests {
         ];
         let ks = ks.into_iter().chain([1000 * 65536, -1, i64::MAX / 65536]);
         for (round, k) in ks.enumerate() {
-            let n = [0, 1, 15, 16, 17, 100, 65536, 16384 + 37][round % 8].max(65536 * (round % 2));
+            let sizes = [0, 1, 15, 16, 17, 100, 65536, 16384 + 37, 10, 26];
+            let n = sizes[round % sizes.len()].max(65536 * (round % 2));
             let bg: Vec<[u8; 3]> = (0..n).map(|_| [0; 3].map(|_| r.below(256) as u8)).collect();
             let flame: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
             let mut smoke: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
@@ -452,10 +487,11 @@ mod tests {
                 ..RenderOpts::with_size(1, 1)
             };
             let want = reference(&bg, &flame, &smoke, &o);
-            for lanes in [false, lanes] {
+            for &lanes in &kernels {
                 let mut rgb = vec![7; 5];
                 let clamped = compose_with(&bg, &flame, &smoke, &o, &mut rgb, lanes);
-                assert!((rgb, clamped) == want, "k {k}, {n} pixels, lanes {lanes}");
+                let name = lanes.map_or("scalar", Lanes::name);
+                assert!((rgb, clamped) == want, "k {k}, {n} pixels, kernel {name}");
             }
         }
     }

@@ -9,6 +9,8 @@
 #[cfg(feature = "output")]
 pub mod composite;
 #[cfg(all(feature = "output", target_arch = "x86_64"))]
+mod composite_avx2;
+#[cfg(all(feature = "output", target_arch = "x86_64"))]
 mod composite_avx512;
 #[cfg(feature = "output")]
 pub mod filter;

@@ -8,7 +8,7 @@
 //! touch it (binned once per frame), so a frame is the same at any thread count (a pixel's
 //! value is the maximum over its segments, which no order changes). In each row a segment
 //! visits only the pixels a conservative span says may lie within w of it (or, in the
-//! AVX-512 kernel, the whole row of a box at most eight pixels wide). Segments of at
+//! AVX-512 and AVX2 kernels, the whole row of a box at most eight pixels wide). Segments of at
 //! most about 120 pixels (the streamlines of a step) run the formula in `i64` with the
 //! divisions by invariant divisors as multiplications (`Recip`); longer ones run it in
 //! `i128` as written, and segments with coordinates beyond 2^30 (1/256 px) run it as written
@@ -149,13 +149,8 @@ impl Raster {
     /// AVX-512 where the CPU has its F, DQ, VL and IFMA, else AVX2; none for the scalar
     /// path. The same bits either way.
     pub fn new() -> Raster {
-        use crate::num::vector::{Kernels, Path};
-        let lanes = match Kernels::default_for_run().path() {
-            Path::Avx512 => Lanes::best(),
-            Path::Avx2 => Lanes::Avx2.on_cpu(),
-            _ => None,
-        };
-        Raster::with_kernel(lanes)
+        let path = crate::num::vector::Kernels::default_for_run().path();
+        Raster::with_kernel(Lanes::for_path(path, Lanes::on_cpu))
     }
 
     /// The best vector kernel the CPU has if `lanes`, else the scalar code only.
@@ -312,6 +307,22 @@ impl Lanes {
     /// The best kernel the CPU has.
     pub fn best() -> Option<Lanes> {
         Lanes::ALL.into_iter().find_map(Lanes::on_cpu)
+    }
+
+    /// The kernel for the run's kernel path: the first of those the path allows (AVX-512
+    /// then AVX2 for AVX-512, AVX2 for AVX2, none for the others) that `has` admits (the
+    /// CPU's check: the raster's and the compositing's differ).
+    pub fn for_path(
+        path: crate::num::vector::Path,
+        has: impl Fn(Lanes) -> Option<Lanes>,
+    ) -> Option<Lanes> {
+        use crate::num::vector::Path;
+        let allowed: &[Lanes] = match path {
+            Path::Avx512 => &Lanes::ALL,
+            Path::Avx2 => &[Lanes::Avx2],
+            _ => &[],
+        };
+        allowed.iter().find_map(|&l| has(l))
     }
 
     /// `Some(self)` where the CPU has what the kernel uses.
@@ -574,10 +585,11 @@ pub(super) struct FastSeg {
     pub x1: i64,
 }
 
-/// The bound on the fast tier's |p - a|, |p - b| under which the AVX-512 kernel's values fit
-/// its 52-bit multiplications: |dot| < 2^25, so dot² < 2^50; ic (w - dist) < 2^44.
+/// The bound on the fast tier's |p - a|, |p - b| under which the vector kernels' values fit
+/// their multiplications: |dot| < 2^25, so dot² < 2^50 (AVX-512's 52-bit products), |d|² <
+/// 2^25 (AVX2's `DivLen2`), offsets below 2^12 (32-bit products); ic (w - dist) < 2^44.
 pub(super) const LANES_R: i64 = 1 << 12;
-/// Pixels a step of the AVX-512 kernel.
+/// Pixels a step of the AVX-512 kernel; the vector kernels' widest box drawn without spans.
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(super) const SUB_LANES: i64 = 8;
 
@@ -1041,6 +1053,36 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// Each kernel path's raster kernel: AVX-512 falls back to AVX2 where the CPU lacks
+    /// IFMA (or AVX-512), AVX2 never takes AVX-512, the others take none.
+    #[test]
+    fn each_path_takes_its_kernel() {
+        use crate::num::vector::Path;
+        let all = |l: Lanes| Some(l);
+        let no512 = |l: Lanes| (l != Lanes::Avx512).then_some(l);
+        assert_eq!(Lanes::for_path(Path::Avx512, all), Some(Lanes::Avx512));
+        assert_eq!(Lanes::for_path(Path::Avx512, no512), Some(Lanes::Avx2));
+        assert_eq!(Lanes::for_path(Path::Avx2, all), Some(Lanes::Avx2));
+        assert_eq!(Lanes::for_path(Path::Avx2, |_| None), None);
+        for p in Path::ALL
+            .into_iter()
+            .filter(|p| !matches!(p, Path::Avx512 | Path::Avx2))
+        {
+            assert_eq!(Lanes::for_path(p, all), None, "{}", p.name());
+        }
+        // And on this CPU: the best it has for AVX-512; AVX2 where it has AVX2.
+        assert_eq!(Lanes::for_path(Path::Avx512, Lanes::on_cpu), Lanes::best());
+        #[cfg(target_arch = "x86_64")]
+        {
+            let has = std::arch::is_x86_feature_detected!("avx2");
+            assert_eq!(
+                Lanes::for_path(Path::Avx2, Lanes::on_cpu),
+                has.then_some(Lanes::Avx2)
+            );
+            assert_eq!(Lanes::best().is_some(), has, "AVX2 is the least kernel");
         }
     }
 

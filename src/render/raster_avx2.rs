@@ -6,8 +6,8 @@
 //! power of two, as the default 2 px is). The square root is the scalar table's
 //! (`SqrtTable`), gathered.
 //!
-//! A segment whose box is at most eight pixels wide draws each row as two vectors over the
-//! box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
+//! A segment whose box is at most eight pixels wide draws each row as one or two vectors
+//! over the box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
 //! the maximum as it was. Wider ones draw each row's span, four pixels at a time.
 
 use super::raster::{FastSeg, SqrtTable, SUB_LANES};
@@ -16,10 +16,11 @@ use std::arch::x86_64::*;
 
 /// floor(n / d) for 1 <= d < 2^25 and 0 <= n < d², by a 32-bit reciprocal: with L the bit
 /// length of d, m = floor(2^(30+L) / d) <= 2^31 and a = max(0, 2L - 32) (so n >> a < 2^32),
-/// q0 = floor(floor(n / 2^a) m / 2^(30+L-a)) falls short of n / d by less than
-/// n / 2^(30+L) + 2^(a+1-L) <= 2^-5 + 2^-6 (n < 2^2L, L <= 25), so q0 is floor(n / d) or one
-/// less, and one comparison of the remainder decides. q < d < 2^25 keeps q d in a 32 x 32-bit
-/// product.
+/// q0 = floor(floor(n / 2^a) m / 2^(30+L-a)) is at most n / d and falls short of it by less
+/// than n / 2^(30+L) (m's rounding; < 2^(L-30) <= 2^-5 as n < 2^2L, L <= 25) plus
+/// (2^a - 1) / d (n's low bits: 0 for a = 0, else below 2^(a+1-L) = 2^(L-31) <= 2^-6), so q0
+/// is floor(n / d) or one less, and one comparison of the remainder decides. q < d < 2^25
+/// keeps q d in a 32 x 32-bit product.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) struct DivLen2 {
     pub d: i64,
@@ -63,6 +64,21 @@ fn div_len2(&[d, m, a, sh]: &[__m256i; 4], n: __m256i) -> __m256i {
     _mm256_sub_epi64(q0, up)
 }
 
+/// floor(ic t / w) for t in [0, w], w <= 2^11 not a power of two (so w >= 3), with the
+/// constants broadcast (ih, il, m, w): with ic = ih w + il it is ih t + floor(il t / w), and
+/// il t < 2^22; m = floor(2^32 / w) < 2^31 gives q0 = floor(il t m / 2^32), at most il t / w
+/// and short of it by less than il t / 2^32 < 2^-10, so q0 is the quotient or one less, and
+/// the remainder decides.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn div_w(&[ih, il, m, w]: &[__m256i; 4], t: __m256i) -> __m256i {
+    let n = _mm256_mul_epu32(il, t);
+    let q0 = _mm256_srli_epi64::<32>(_mm256_mul_epu32(n, m));
+    let r = _mm256_sub_epi64(n, _mm256_mul_epu32(q0, w));
+    let up = _mm256_cmpgt_epi64(r, _mm256_sub_epi64(w, _mm256_set1_epi64x(1)));
+    _mm256_add_epi64(_mm256_mul_epu32(ih, t), _mm256_sub_epi64(q0, up))
+}
+
 /// A segment's constants in lanes.
 struct Lanes<'t> {
     d0: __m256i,
@@ -72,7 +88,8 @@ struct Lanes<'t> {
     w2: __m256i,
     log_w: __m256i,
     ic: __m256i,
-    /// ic = ih w + il, and floor(2^32 / w), for a w not a power of two (`value`).
+    /// ic = ih w + il, and floor(2^32 / w), for a w not a power of two (`div_w`; zeros
+    /// for a power of two, which divides by a shift).
     ih: __m256i,
     il: __m256i,
     m_w: __m256i,
@@ -85,6 +102,11 @@ impl Lanes<'_> {
     fn new<'t>(s: &FastSeg, w: i64, table: &'t SqrtTable) -> Lanes<'t> {
         let set = _mm256_set1_epi64x;
         let q = DivLen2::new(s.len2.max(1));
+        // Two divisions a segment fewer where the shift serves.
+        let (ih, il, m_w) = match w.count_ones() {
+            1 => (0, 0, 0),
+            _ => (s.ic as i64 / w, s.ic as i64 % w, (1i64 << 32) / w),
+        };
         Lanes {
             d0: set(s.d.0),
             len2: set(s.len2),
@@ -93,9 +115,9 @@ impl Lanes<'_> {
             w2: set(w * w),
             log_w: set(w.trailing_zeros() as i64),
             ic: set(s.ic as i64),
-            ih: set(s.ic as i64 / w),
-            il: set(s.ic as i64 % w),
-            m_w: set((1i64 << 32) / w),
+            ih: set(ih),
+            il: set(il),
+            m_w: set(m_w),
             table: &table.t,
         }
     }
@@ -120,8 +142,9 @@ impl Lanes<'_> {
         let coarse = _mm256_add_epi64(_mm256_srli_epi64::<6>(x), _mm256_set1_epi64x(1008));
         let fine = _mm256_cmpgt_epi64(_mm256_set1_epi64x(1024), x);
         let idx = blend(fine, x, coarse);
-        // SAFETY: idx <= index(w²) and the table holds one entry more, so the 4 bytes at
-        // 2 idx are inside it.
+        // SAFETY: in every lane, used or not, dist2 >= 0 (ap2 and bp2 are sums of squares
+        // below 2^63, mid is clamped at 0), so x is in [0, w²], idx <= index(w²), and the
+        // table holds one entry more: the 4 bytes at 2 idx are inside it.
         let g = unsafe { _mm256_i64gather_epi32::<2>(self.table.as_ptr().cast(), idx) };
         let c = _mm256_cvtepu32_epi64(_mm_and_si128(g, _mm_set1_epi32(0xffff)));
         // isqrt = c + [(c + 1)² <= x] = (c + 1) - [(c + 1)² > x].
@@ -133,25 +156,11 @@ impl Lanes<'_> {
             // The product < 2^44.
             _mm256_srlv_epi64(_mm256_mul_epu32(self.ic, t), self.log_w)
         } else {
-            self.div_w(t)
+            div_w(&[self.ih, self.il, self.m_w, self.w], t)
         };
         // The low dwords of the four lanes.
         let lo = _mm256_permutevar8x32_epi32(v, _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0));
         _mm256_castsi256_si128(lo)
-    }
-
-    /// floor(ic t / w) for t in [0, w], w <= 2^11 not a power of two (so w >= 3): with
-    /// ic = ih w + il it is ih t + floor(il t / w), and il t < 2^22; m = floor(2^32 / w) <
-    /// 2^31 gives q0 = floor(il t m / 2^32), short of il t / w by less than il t / 2^32 <
-    /// 2^-10, so q0 is the quotient or one less, and the remainder decides.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn div_w(&self, t: __m256i) -> __m256i {
-        let n = _mm256_mul_epu32(self.il, t);
-        let q0 = _mm256_srli_epi64::<32>(_mm256_mul_epu32(n, self.m_w));
-        let r = _mm256_sub_epi64(n, _mm256_mul_epu32(q0, self.w));
-        let up = _mm256_cmpgt_epi64(r, _mm256_sub_epi64(self.w, _mm256_set1_epi64x(1)));
-        _mm256_add_epi64(_mm256_mul_epu32(self.ih, t), _mm256_sub_epi64(q0, up))
     }
 }
 
@@ -203,7 +212,8 @@ pub(super) unsafe fn rows(
     }
 }
 
-/// A segment whose box is at most eight pixels wide: every row is two vectors over the box,
+/// A segment whose box is at most eight pixels wide: every row is one or two vectors over
+/// the box,
 /// without spans or branches (the pixels of the box outside the skirt take 0, which changes
 /// nothing), and what depends on x alone is computed once.
 #[inline]
@@ -348,6 +358,42 @@ mod tests {
                 assert_eq!(out[k], n / q.d as u64, "{n} / {}", q.d);
             }
         }
+    }
+
+    /// `div_w` against ic t / w for every w below 2^11 that is not a power of two, every t
+    /// in [0, w], and ic at both ends of its range and at random.
+    #[test]
+    fn the_division_by_w_is_exact() {
+        if super::super::raster::Lanes::Avx2.on_cpu().is_none() {
+            crate::skip::skipped("AVX2's division by w (this CPU has no AVX2)");
+            return;
+        }
+        let mut r = crate::rng::Stream::new(5, 3);
+        for w in (3..1u64 << 11).filter(|w| w.count_ones() > 1) {
+            for ic in [0, 1, w - 1, w, w + 1, u32::MAX as u64, r.below(1 << 32)] {
+                for t0 in (0..=w).step_by(4) {
+                    let ts: [u64; 4] = std::array::from_fn(|k| (t0 + k as u64).min(w));
+                    // SAFETY: the CPU has AVX2 (checked above).
+                    let got = unsafe { lanes_div_w(ic, w, ts) };
+                    for (k, &t) in ts.iter().enumerate() {
+                        assert_eq!(got[k], ic * t / w, "{ic} {t} / {w}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn lanes_div_w(ic: u64, w: u64, ts: [u64; 4]) -> [u64; 4] {
+        let set = |v: u64| _mm256_set1_epi64x(v as i64);
+        let k = [set(ic / w), set(ic % w), set((1 << 32) / w), set(w)];
+        let mut out = [0u64; 4];
+        // SAFETY: 32-byte unaligned loads and stores of four u64.
+        unsafe {
+            let v = div_w(&k, _mm256_loadu_si256(ts.as_ptr().cast()));
+            _mm256_storeu_si256(out.as_mut_ptr().cast(), v);
+        }
+        out
     }
 
     #[target_feature(enable = "avx2")]
