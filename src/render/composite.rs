@@ -73,8 +73,8 @@ pub fn compose(bg: &[[u8; 3]], flame: &[u32], smoke: &[u32], o: &RenderOpts) -> 
 
 /// [`compose`] into `rgb` (resized, its allocation kept): the ramps read from their tables,
 /// bands of rows in parallel, sixteen pixels at a time by AVX-512 where the CPU has it (F,
-/// BW, VBMI) and the run's kernels are AVX-512 (the same bits either way), the clamp count
-/// an exact integer sum.
+/// BW, VBMI) and the run's kernels are AVX-512, else eight by AVX2 where the run's kernels
+/// are AVX-512 or AVX2 (the same bits either way), the clamp count an exact integer sum.
 pub fn compose_into(
     bg: &[[u8; 3]],
     flame: &[u32],
@@ -127,6 +127,8 @@ fn compose_with(
     rgb: &mut Vec<u8>,
     lanes: Option<Lanes>,
 ) -> u64 {
+    // The kernels are unsafe where the CPU lacks them: checked here, not only by callers.
+    let lanes = lanes.filter(|&l| cpu_has(l));
     let n = bg.len();
     let (flame, smoke) = (&flame[..n], &smoke[..n]);
     // Every byte is written below: the old values need no clearing.
@@ -438,8 +440,8 @@ mod tests {
 
     /// The scalar and every vector compositing the CPU has equal the reference on random
     /// pixels, every smoke height (all of t), sizes off the kernels' multiples of 16 and 8
-    /// (and AVX2's last two pixels), and k from 0 to past the kernels' bound (where the
-    /// scalar code takes over).
+    /// (AVX2's tightest share among them), and k from 0 to past the kernels' bound (where
+    /// the scalar code takes over), every size with every k.
     #[test]
     fn compositing_equals_the_reference() {
         let mut r = crate::rng::Stream::new(13, 4);
@@ -454,6 +456,12 @@ mod tests {
                 ));
             }
         }
+        // A dark smoke, whose densest colour seldom clamps: there a transmittance one off
+        // shows in most channels (the shipped smokes are pale, and clamp it away).
+        const DARK: super::super::ramp::Ramp = super::super::ramp::Ramp {
+            name: "dark",
+            stops: &[(0, 0, 0, 0), (65535, 40, 20, 0)],
+        };
         let value = |r: &mut crate::rng::Stream| match r.below(5) {
             0 => 0,
             1 => r.below(1 << 32) as u32,
@@ -471,19 +479,44 @@ mod tests {
             1 << 26,
             (1 << 26) + 1,
         ];
-        let ks = ks.into_iter().chain([1000 * 65536, -1, i64::MAX / 65536]);
-        for (round, k) in ks.enumerate() {
-            let sizes = [0, 1, 15, 16, 17, 100, 65536, 16384 + 37, 10, 26];
-            let n = sizes[round % sizes.len()].max(65536 * (round % 2));
+        // Mid-range k too, where a smoke height clamped at 65534 instead of 65535 shows.
+        let ks = ks
+            .into_iter()
+            .chain([30_000, 40_000, 1000 * 65536, -1, i64::MAX / 65536]);
+        // Every k with every size: below and past each kernel's group (16 and 8 pixels),
+        // each n mod 8 (AVX2's share is n - 2 for n = 2 mod 8, its tightest), and 65536
+        // with every smoke height.
+        let sizes = [
+            0,
+            1,
+            2,
+            9,
+            10,
+            15,
+            16,
+            17,
+            26,
+            100,
+            1000,
+            16384 + 37,
+            65536,
+            65536 + 10,
+        ];
+        let rounds = ks.flat_map(|k| sizes.map(move |n| (k, n)));
+        for (round, (k, n)) in rounds.enumerate() {
             let bg: Vec<[u8; 3]> = (0..n).map(|_| [0; 3].map(|_| r.below(256) as u8)).collect();
             let flame: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
             let mut smoke: Vec<u32> = (0..n).map(|_| value(&mut r)).collect();
-            if n >= 65536 {
-                smoke[..65536].iter_mut().zip(0..).for_each(|(s, v)| *s = v);
+            if n == 65536 {
+                smoke.iter_mut().zip(0..).for_each(|(s, v)| *s = v);
             }
             let o = RenderOpts {
                 k_q16: k,
-                smoke_ramp: [super::super::ramp::CIGARETTE, super::super::ramp::CHIMNEY][round % 2],
+                smoke_ramp: [
+                    super::super::ramp::CIGARETTE,
+                    super::super::ramp::CHIMNEY,
+                    DARK,
+                ][round % 3],
                 ..RenderOpts::with_size(1, 1)
             };
             let want = reference(&bg, &flame, &smoke, &o);

@@ -61,7 +61,7 @@ fn channel<const SH: i32>(
         _mm256_srli_epi32::<16>(dimmed),
         _mm256_and_si256(_mm256_srli_epi32::<SH>(smoke), byte),
     );
-    // v <= 255 + 510 + 255: the signed compare is the unsigned one.
+    // v <= 510 + 255 (the dimmed base, the smoke): the signed compare is the unsigned one.
     let over = _mm256_cmpgt_epi32(v, byte);
     (_mm256_slli_epi32::<SH>(_mm256_min_epu32(v, byte)), over)
 }

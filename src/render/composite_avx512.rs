@@ -145,6 +145,7 @@ mod tests {
     #[test]
     fn transmittance_of_every_height() {
         if !super::super::composite::cpu_has_lanes() {
+            crate::skip::skipped("AVX-512's transmittance (this CPU has no AVX-512 BW and VBMI)");
             return;
         }
         let mut r = crate::rng::Stream::new(17, 5);

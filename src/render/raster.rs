@@ -291,12 +291,15 @@ impl Raster {
     }
 }
 
-/// A vector kernel of the fast tier (x86-64 only; other CPUs run the scalar loop).
+/// A vector instruction set of the renderer's kernels (x86-64 only; other CPUs run the
+/// scalar code): the fast tier's pixels and the compositing, each with its own check of the
+/// CPU (`Lanes::on_cpu` here, `composite::cpu_has` there).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lanes {
-    /// `raster_avx512`: eight pixels at a time (AVX-512 F, DQ, VL, IFMA).
+    /// `raster_avx512` (eight pixels at a time; AVX-512 F, DQ, VL, IFMA) and
+    /// `composite_avx512` (sixteen; F, BW, VBMI).
     Avx512,
-    /// `raster_avx2`: four pixels at a time.
+    /// `raster_avx2` (four pixels at a time) and `composite_avx2` (eight).
     Avx2,
 }
 
