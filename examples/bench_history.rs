@@ -1,7 +1,7 @@
 //! The history of the benchmark figures (`benches/history.csv`, written by
 //! `benches/track.sh`) as a figure: one chart per group of benches (the bench name up to its
 //! last `/`), each figure over the records, divided by its own first record; a last panel
-//! names the records (commit, date, quick or full, kernel set).
+//! names the records (commit, date, quick or full, kernel set, CPU).
 //!
 //! `cargo run --release --example bench_history -- benches/history.csv benches/history.png`
 //! writes `history.png` and `history.svg` (kaen's own chart code, `kaen::run::plot`).
@@ -18,6 +18,8 @@ struct Record {
     date: String,
     mode: String,
     kernels: String,
+    /// The CPU the record ran on ("" where history.csv has no such column).
+    cpu: String,
     bench: String,
     value: f64,
     unit: String,
@@ -41,6 +43,7 @@ fn read(path: &Path) -> Result<Vec<Record>, String> {
         col("mode")?,
         col("kernels")?,
     );
+    let cpu = header.iter().position(|h| *h == "cpu");
     let (bench, value, unit, statistic) = (
         col("bench")?,
         col("value")?,
@@ -58,6 +61,10 @@ fn read(path: &Path) -> Result<Vec<Record>, String> {
             date: get(date)?.to_string(),
             mode: get(mode)?.to_string(),
             kernels: get(kernels)?.to_string(),
+            cpu: match cpu {
+                Some(i) => get(i)?.to_string(),
+                None => String::new(),
+            },
             bench: get(bench)?.to_string(),
             value: get(value)?.parse().map_err(|_| bad())?,
             unit: get(unit)?.to_string(),
@@ -167,19 +174,24 @@ fn figure(recs: &[Record], source: &Path) -> Figure {
             runs.push(r);
         }
     }
-    let mut lines = vec!["records (run: commit, date, mode, kernels):".to_string()];
+    // Times compare only between records of one CPU; the instruction counts across CPUs.
+    let mut lines = vec![
+        "records (run: commit, date, mode, kernels, CPU):".to_string(),
+        "times compare within one CPU only".to_string(),
+    ];
     let skip = runs.len().saturating_sub(12);
     if skip > 0 {
         lines.push(format!("... {skip} earlier"));
     }
     for r in &runs[skip..] {
         lines.push(format!(
-            "{}: {} {} {} {}",
+            "{}: {} {} {} {}, {}",
             r.run,
             short(&r.commit),
             r.date,
             r.mode,
-            r.kernels
+            r.kernels,
+            r.cpu
         ));
     }
     panels.push(Panel::Text(lines));
