@@ -213,9 +213,8 @@ pub(super) unsafe fn rows(
 }
 
 /// A segment whose box is at most eight pixels wide: every row is one or two vectors over
-/// the box,
-/// without spans or branches (the pixels of the box outside the skirt take 0, which changes
-/// nothing), and what depends on x alone is computed once.
+/// the box, without spans or branches (the pixels of the box outside the skirt take 0,
+/// which changes nothing), and what depends on x alone is computed once.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn box_rows<const POW2: bool>(
