@@ -7,8 +7,9 @@
 //! (`SqrtTable`), gathered.
 //!
 //! A segment whose box is at most eight pixels wide draws each row as one or two vectors
-//! over the box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
-//! the maximum as it was. Wider ones draw each row's span, four pixels at a time.
+//! over the box, with no span and no branch: the box's pixels beyond the skirt take 0,
+//! which leaves the maximum as it was. Wider ones draw each row's span, four pixels at a
+//! time.
 
 use super::raster::{FastSeg, SqrtTable, SUB_LANES};
 use super::SUB;
