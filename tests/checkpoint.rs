@@ -465,9 +465,21 @@ fn checkpointing_run(
     (d, s, straight, out, child, partial)
 }
 
+/// Ends every CSV directly in `dir` with the start of a row and no newline, as a write cut
+/// short by SIGKILL leaves it (Linux may end a write at a page boundary).
+fn tear_every_csv(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            let mut f = std::fs::OpenOptions::new().append(true).open(&p).unwrap();
+            std::io::Write::write_all(&mut f, b"999999,0.12").unwrap();
+        }
+    }
+}
+
 /// A run killed by SIGKILL leaves its partial folder with checkpoints: the next run into
-/// the same place keeps it (and says so), and `kaen resume` of it finishes the run and
-/// moves it into place, with the bytes of a run never stopped.
+/// the same place keeps it (and says so), and `kaen resume` of it, torn last rows and all,
+/// finishes the run and moves it into place, with the bytes of a run never stopped.
 #[test]
 fn a_killed_run_resumes_from_its_partial_folder() {
     let (d, s, straight, out, child, partial) = checkpointing_run("killed");
@@ -485,6 +497,7 @@ fn a_killed_run_resumes_from_its_partial_folder() {
     // place (its target is free).
     let (copy, target) = (d.join("out2.partial-999999999"), d.join("out2"));
     copy_dir(&partial, &copy);
+    tear_every_csv(&copy);
     let o = ok(&["resume", copy.to_str().unwrap(), "--quiet"]);
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(

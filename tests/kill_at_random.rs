@@ -6,13 +6,16 @@
 //!   `"interrupted": true`, `last_step` and the last row's hash, frames and the GIF whole),
 //!   no partial folder left;
 //! - after SIGKILL: the final folder untouched (absent, or the earlier run as it was), every
-//!   CSV of the partial folder ending at a whole row; the next run into the same place
+//!   CSV of the partial folder whole rows up to the last step written, then at most a torn
+//!   row (Linux may end a write at a page boundary on SIGKILL); the next run into the same place
 //!   succeeds and removes the partial folders of the killed runs;
 //! - a run killed either way and run again into the same `--out` writes the same stats.csv,
 //!   byte for byte, as a run never interrupted.
 //!
 //! The moments are drawn from a fixed seed (ChaCha8): a number of rows of stats.csv to wait
 //! for, then a pause of up to 25 ms, so the signal lands anywhere in a step.
+
+mod common;
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -167,9 +170,10 @@ fn signal(child: &Child, sig: &str) {
     assert!(ok.success());
 }
 
-/// Every CSV in `dir` ends at a whole row: a final newline, every row as many fields as the
-/// header. Returns the rows of each file by name.
-fn whole_rows(dir: &Path) -> BTreeMap<String, Vec<String>> {
+/// Every CSV in `dir` holds whole rows: every row as many fields as the header, and a final
+/// newline, except that after SIGKILL (`killed`) a torn last row may follow the whole ones.
+/// Returns the whole rows of each file by name.
+fn whole_rows(dir: &Path, killed: bool) -> BTreeMap<String, Vec<String>> {
     let mut out = BTreeMap::new();
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
@@ -177,7 +181,7 @@ fn whole_rows(dir: &Path) -> BTreeMap<String, Vec<String>> {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap();
-        assert!(text.ends_with('\n'), "{} ends mid-row", p.display());
+        let text = common::whole_part(&p, &text, killed);
         let mut lines = text.lines();
         let fields = lines.next().unwrap().split(',').count();
         let rows: Vec<String> = lines.map(str::to_string).collect();
@@ -287,7 +291,7 @@ fn check_interrupted(dir: &Path, out: &Path, o: &std::process::Output) -> u64 {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{say}{err}");
     assert!(say.contains("interrupted after step"), "{say}");
-    let files = whole_rows(out);
+    let files = whole_rows(out, false);
     let last = stats_steps(&files["stats.csv"]);
     no_row_beyond(&files, last);
     let summary: serde_json::Value =
@@ -358,7 +362,7 @@ fn sigkill_at_random_steps_leaves_whole_rows_and_the_final_folder_untouched() {
         signal(&child, "-KILL");
         let status = child.wait().unwrap();
         assert_eq!(status.code(), None, "not killed: {status}");
-        let files = whole_rows(&partial);
+        let files = whole_rows(&partial, true);
         let last = stats_steps(&files["stats.csv"]);
         assert!(last >= rows, "{last} rows after waiting for {rows}");
         no_row_beyond(&files, last);
@@ -375,7 +379,7 @@ fn sigkill_at_random_steps_leaves_whole_rows_and_the_final_folder_untouched() {
     let err = run_to_end(&d, &out, 20);
     assert!(partials(&d).is_empty(), "{:?}", partials(&d));
     assert!(err.contains("removed"), "{err}");
-    assert_eq!(stats_steps(&whole_rows(&out)["stats.csv"]), 20);
+    assert_eq!(stats_steps(&whole_rows(&out, false)["stats.csv"]), 20);
     let _ = std::fs::remove_dir_all(&d);
 }
 

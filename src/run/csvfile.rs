@@ -1,7 +1,9 @@
 //! A CSV output written in whole steps: rows are kept in memory until the step's end
-//! ([`Csv::flush`]) and then written with one `write_all`, so a run stopped at any moment,
-//! even by SIGKILL, leaves every CSV ending at a whole row (csv's own buffer would spill
-//! into the file mid-row whenever it filled).
+//! ([`Csv::flush`]) and then written with one `write_all`, so a run stopped between steps
+//! leaves every CSV ending at a whole row (csv's own buffer would spill into the file
+//! mid-row whenever it filled). SIGKILL during the write can still leave a torn last row:
+//! Linux may end a write to a regular file at a page boundary when a fatal signal is
+//! pending. `kaen resume` cuts every CSV back to its checkpoint's length, torn row and all.
 
 use super::RunError;
 use std::fs::File;

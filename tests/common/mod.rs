@@ -64,3 +64,20 @@ pub fn experiment_names() -> Vec<String> {
     names.sort();
     names
 }
+
+/// The text of a CSV up to its last newline. A killed run may leave a torn last row after
+/// it: Linux ends a write to a file at a page boundary when SIGKILL arrives. That row must
+/// be the start of a row (no more fields than the header, no newline) and is allowed only
+/// when `killed`.
+pub fn whole_part<'a>(p: &std::path::Path, text: &'a str, killed: bool) -> &'a str {
+    let end = text.rfind('\n').map_or(0, |i| i + 1);
+    let (whole, torn) = text.split_at(end);
+    if !torn.is_empty() {
+        assert!(killed, "{} ends mid-row: {torn:?}", p.display());
+        let fields = whole.lines().next().map_or(0, |h| h.split(',').count());
+        let n = torn.split(',').count();
+        assert!(n <= fields, "{}: a torn row of {n} fields", p.display());
+    }
+    assert!(!whole.is_empty(), "{} has no header", p.display());
+    whole
+}
