@@ -172,17 +172,29 @@ fn first(n: usize) -> __m128i {
     _mm_cmpgt_epi32(_mm_set1_epi32(n as i32), _mm_setr_epi32(0, 1, 2, 3))
 }
 
-/// The larger of each of the four pixels at `p` (those of mask k) and `v`.
+/// The larger of each of the four pixels `data[i..i + 4]` (those of mask k) and `v`.
+///
+/// Where the four lie in `data` (the band's rows, which no other thread draws) they are
+/// loaded and stored whole, with 0 in the lanes off the mask, which leaves those pixels as
+/// they were: Zen 3's masked store is several times a plain one. At the band's end, only
+/// the pixels of k are read and written.
 ///
 /// # Safety
-/// The pixels of k must lie in one slice from `p`.
+/// The pixels of k must lie in `data`.
 #[inline]
 #[target_feature(enable = "avx2")]
-unsafe fn max_into(p: *mut u32, k: __m128i, v: __m128i) {
-    // SAFETY: as the caller promises; the masked-out pixels are neither read nor written.
+unsafe fn max_into(data: &mut [u32], i: usize, k: __m128i, v: __m128i) {
+    let p = data.as_mut_ptr().wrapping_add(i).cast::<__m128i>();
+    // SAFETY: the four pixels lie in `data` (the branch), or only those of k, as the caller
+    // promises, are read and written.
     unsafe {
-        let old = _mm_maskload_epi32(p.cast(), k);
-        _mm_maskstore_epi32(p.cast(), k, _mm_max_epu32(old, v));
+        if i + 4 <= data.len() {
+            let old = _mm_loadu_si128(p);
+            _mm_storeu_si128(p, _mm_max_epu32(old, _mm_and_si128(v, k)));
+        } else {
+            let old = _mm_maskload_epi32(p.cast(), k);
+            _mm_maskstore_epi32(p.cast(), k, _mm_max_epu32(old, v));
+        }
     }
 }
 
@@ -242,17 +254,20 @@ fn box_rows<const POW2: bool>(
     let mut apy = y0 * SUB + SUB / 2 - a.1;
     let lane_dot = [0, 1].map(|h| _mm256_mul_epi32(lane(h), set(SUB * d.0)));
     let mut dot0 = apx0 * d.0 + apy * d.1;
-    let rows = &mut data[(y0 - row0) as usize * width..(y1 - row0 + 1) as usize * width];
-    for row in rows.chunks_exact_mut(width) {
+    let first_row = (y0 - row0) as usize * width + s.x0 as usize;
+    for r in 0..(y1 - y0 + 1) as usize {
         let bpy = apy - d.1;
-        let row = &mut row[s.x0 as usize..=s.x1 as usize];
+        let at = first_row + r * width;
+        // What the slicing of the row did: the box in the band (so the unsafe below holds).
+        assert!(at + n <= data.len());
         for h in 0..(n > 4) as usize + 1 {
             let ap2 = _mm256_add_epi64(apx2[h], set(apy * apy));
             let bp2 = _mm256_add_epi64(bpx2[h], set(bpy * bpy));
             let dot = _mm256_add_epi64(set(dot0), lane_dot[h]);
             let v = l.value::<POW2>(ap2, bp2, dot);
-            // SAFETY: the lanes of k[h] are the pixels 4h.. of `row`.
-            unsafe { max_into(row.as_mut_ptr().add(4 * h), k[h], v) };
+            // SAFETY: the lanes of k[h] are the pixels x0 + 4h.. of the row, within the
+            // box, which lies in the band's rows (data).
+            unsafe { max_into(data, at + 4 * h, k[h], v) };
         }
         apy += SUB;
         dot0 += SUB * d.1;
@@ -287,8 +302,9 @@ fn span_rows<const POW2: bool>(
         let apx0 = first_px * SUB + SUB / 2 - a.0;
         let mut apx = _mm256_add_epi64(set(apx0), lane_x);
         let mut dot = _mm256_add_epi64(set(apx0 * d.0 + apy * d.1), lane_dot);
-        let row = &mut data[(py - row0) as usize * width..][first_px as usize..=last as usize];
-        let n = row.len();
+        let at = (py - row0) as usize * width + first_px as usize;
+        let n = (last - first_px + 1) as usize;
+        assert!(at + n <= data.len());
         let mut j = 0;
         while j < n {
             let k = first((n - j).min(4));
@@ -297,8 +313,9 @@ fn span_rows<const POW2: bool>(
             let bpx = _mm256_sub_epi64(apx, l.d0);
             let bp2 = _mm256_add_epi64(_mm256_mul_epi32(bpx, bpx), bpy2);
             let v = l.value::<POW2>(ap2, bp2, dot);
-            // SAFETY: j < n, and the lanes of k are the pixels j..n of the row.
-            unsafe { max_into(row.as_mut_ptr().add(j), k, v) };
+            // SAFETY: j < n, and the lanes of k are the pixels j..n of the span, which
+            // lies in the band's rows (data).
+            unsafe { max_into(data, at + j, k, v) };
             apx = _mm256_add_epi64(apx, step_x);
             dot = _mm256_add_epi64(dot, step_dot);
             j += 4;
