@@ -22,7 +22,9 @@ pub fn low_pass(src: &[u32], w: usize, h: usize, out: &mut Vec<u32>) {
             let rows = band.len() / w;
             // Below 2^28 the 16 weighted values and the rounding fit in u32.
             let (s0, s1) = (y0.saturating_sub(1), (y0 + rows + 1).min(h));
-            let small = src[s0 * w..s1 * w].iter().all(|&v| v < 1 << 28);
+            // (Every value below 2^28 when their bitwise or is: a fold the compiler
+            // vectorises, where `all` stops at each value.)
+            let small = src[s0 * w..s1 * w].iter().fold(0, |a, &v| a | v) < 1 << 28;
             for (r, out_row) in band.chunks_mut(w).enumerate() {
                 let y = y0 + r;
                 let row = |yy: usize| &src[yy * w..(yy + 1) * w];
