@@ -1,15 +1,16 @@
-//! The fast tier's pixels by AVX2: four pixels of a row at a time in 64-bit lanes, the same
-//! integers as the scalar loop in `raster.rs` (and as `raster_avx512`, whose layout this
-//! follows). AVX2 has no 52-bit multiplication, so each of the two divisions is a 32 x
-//! 32-bit one with one correction: the squared projection by |d|² ([`DivLen2`]) and the
-//! value by w (`Lanes::div_w`, after splitting ic at a multiple of w; a shift when w is a
-//! power of two, as the default 2 px is). The square root is the scalar table's
-//! (`SqrtTable`), gathered.
+//! The fast tier's pixels by AVX2, the same integers as the scalar loop in `raster.rs` (and
+//! as `raster_avx512`, whose layout this follows). A pixel's squared distance takes 64-bit
+//! lanes, four at a time (`Lanes::dist2`); the rest, from its square root on, takes 32-bit
+//! lanes, eight at a time (`Lanes::value`), as every value there is below 2^32. AVX2 has no
+//! 52-bit multiplication, so each of the two divisions is a 32 x 32-bit one: the squared
+//! projection by |d|² ([`DivLen2`], with one correction) and the value by w, a shift when w
+//! is a power of two (as the default 2 px is) after splitting ic at a multiple of w, else
+//! `div_w` in 64-bit lanes. The square root is the scalar table's (`SqrtTable`), gathered.
 //!
-//! A segment whose box is at most eight pixels wide draws each row as one or two vectors
-//! over the box, with no span and no branch: the box's pixels beyond the skirt take 0,
-//! which leaves the maximum as it was. Wider ones draw each row's span, four pixels at a
-//! time.
+//! A segment whose box is at most eight pixels wide draws each row as one vector over the
+//! box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
+//! the maximum as it was. Wider ones draw each row's span, eight pixels at a time. The
+//! pixels are loaded and stored whole inside the band (`max_into`).
 
 use super::raster::{FastSeg, SqrtTable, SUB_LANES};
 use super::SUB;
@@ -85,15 +86,16 @@ struct Lanes<'t> {
     d0: __m256i,
     len2: __m256i,
     div: [__m256i; 4],
+    /// w and w² in eight dwords.
     w: __m256i,
     w2: __m256i,
-    log_w: __m256i,
-    ic: __m256i,
-    /// ic = ih w + il, and floor(2^32 / w), for a w not a power of two (`div_w`; zeros
-    /// for a power of two, which divides by a shift).
+    /// ic = ih w + il in eight dwords, for w = 2^log_w (zeros for another w).
     ih: __m256i,
     il: __m256i,
-    m_w: __m256i,
+    log_w: __m128i,
+    /// (ic / w, ic % w, floor(2^32 / w), w) in four qwords, for a w not a power of two
+    /// (`div_w`; zeros for a power of two).
+    div_w: [__m256i; 4],
     table: &'t [u16],
 }
 
@@ -101,80 +103,105 @@ impl Lanes<'_> {
     #[inline]
     #[target_feature(enable = "avx2")]
     fn new<'t>(s: &FastSeg, w: i64, table: &'t SqrtTable) -> Lanes<'t> {
-        let set = _mm256_set1_epi64x;
+        let (set, set8) = (_mm256_set1_epi64x, _mm256_set1_epi32);
         let q = DivLen2::new(s.len2.max(1));
+        let ic = s.ic as i64;
         // Two divisions a segment fewer where the shift serves.
-        let (ih, il, m_w) = match w.count_ones() {
-            1 => (0, 0, 0),
-            _ => (s.ic as i64 / w, s.ic as i64 % w, (1i64 << 32) / w),
+        let pow2 = w.count_ones() == 1;
+        let (ih, il) = match pow2 {
+            true => (ic >> w.trailing_zeros(), ic & (w - 1)),
+            false => (0, 0),
+        };
+        let div_w = match pow2 {
+            true => [0; 4],
+            false => [ic / w, ic % w, (1i64 << 32) / w, w],
         };
         Lanes {
             d0: set(s.d.0),
             len2: set(s.len2),
             div: [set(q.d), set(q.m), set(q.a), set(q.sh)],
-            w: set(w),
-            w2: set(w * w),
-            log_w: set(w.trailing_zeros() as i64),
-            ic: set(s.ic as i64),
-            ih: set(ih),
-            il: set(il),
-            m_w: set(m_w),
+            w: set8(w as i32),
+            w2: set8((w * w) as i32),
+            // ih < 2^32 is a dword's bits (the products below are unsigned).
+            ih: set8(ih as u32 as i32),
+            il: set8(il as i32),
+            log_w: _mm_cvtsi64_si128(w.trailing_zeros() as i64),
+            div_w: div_w.map(|v| set(v)),
             table: &table.t,
         }
     }
 
-    /// The formula's value at four pixels from |ap|², |bp|² and ap . d, in the low dwords;
-    /// the division by w a shift if `POW2` (w a power of two).
+    /// The squared distance of four pixels from the segment, from |ap|², |bp|² and ap . d
+    /// (each below 2^26, so the low dwords hold it).
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn value<const POW2: bool>(&self, ap2: __m256i, bp2: __m256i, dot: __m256i) -> __m128i {
+    fn dist2(&self, ap2: __m256i, bp2: __m256i, dot: __m256i) -> __m256i {
         let zero = _mm256_setzero_si256();
-        let one = _mm256_set1_epi64x(1);
         let blend = |m, t, f| _mm256_blendv_epi8(f, t, m);
-        // |ap|² minus the squared projection floor(dot² / |d|²) (< |d|² < 2^25 where it is
-        // used, 0 < dot < |d|²; other lanes take ap2 or bp2); |dot| < 2^25.
+        // |ap|² minus the squared projection floor(dot² / |d|²) where 0 < dot < |d|² (< 2^25,
+        // so dot² < |d|⁴ is in `DivLen2`'s range and the quotient exact; the difference is
+        // then >= 0, by Cauchy-Schwarz); other lanes take ap2 or bp2.
         let proj = div_len2(&self.div, _mm256_mul_epi32(dot, dot));
         let mid = _mm256_sub_epi64(ap2, proj);
-        let mid = _mm256_and_si256(mid, _mm256_cmpgt_epi64(mid, zero));
         let dist2 = blend(_mm256_cmpgt_epi64(self.len2, dot), mid, bp2);
-        let dist2 = blend(_mm256_cmpgt_epi64(dot, zero), dist2, ap2);
-        // isqrt(min(dist2, w²)) from the table, as `SqrtTable::isqrt`.
-        let x = blend(_mm256_cmpgt_epi64(dist2, self.w2), self.w2, dist2);
-        let coarse = _mm256_add_epi64(_mm256_srli_epi64::<6>(x), _mm256_set1_epi64x(1008));
-        let fine = _mm256_cmpgt_epi64(_mm256_set1_epi64x(1024), x);
-        let idx = blend(fine, x, coarse);
-        // SAFETY: in every lane, used or not, dist2 >= 0 (ap2 and bp2 are sums of squares
-        // below 2^63, mid is clamped at 0), so x is in [0, w²], idx <= index(w²), and the
-        // table holds one entry more: the 4 bytes at 2 idx are inside it.
-        let g = unsafe { _mm256_i64gather_epi32::<2>(self.table.as_ptr().cast(), idx) };
-        let c = _mm256_cvtepu32_epi64(_mm_and_si128(g, _mm_set1_epi32(0xffff)));
-        // isqrt = c + [(c + 1)² <= x] = (c + 1) - [(c + 1)² > x].
-        let c1 = _mm256_add_epi64(c, one);
-        let dist = _mm256_add_epi64(c1, _mm256_cmpgt_epi64(_mm256_mul_epu32(c1, c1), x));
+        blend(_mm256_cmpgt_epi64(dot, zero), dist2, ap2)
+    }
+
+    /// The formula's value at eight pixels from their squared distances (the low dwords of
+    /// `d2`, pixels 0-3 in `lo` and 4-7 in `hi`), in pixel order; the division by w a shift
+    /// if `POW2` (w a power of two).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn value<const POW2: bool>(&self, lo: __m256i, hi: __m256i) -> __m256i {
+        let (set8, zero) = (_mm256_set1_epi32, _mm256_setzero_si256());
+        let low = _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0);
+        let half = |v| _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(v, low));
+        let d2 = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(half(lo)), half(hi));
+        // isqrt(min(d2, w²)) from the table, as `SqrtTable::isqrt`. The minimum is taken
+        // unsigned, so whatever a lane not drawn holds, x is in [0, w²].
+        let x = _mm256_min_epu32(d2, self.w2);
+        let coarse = _mm256_add_epi32(_mm256_srli_epi32::<6>(x), set8(1008));
+        let idx = _mm256_blendv_epi8(coarse, x, _mm256_cmpgt_epi32(set8(1024), x));
+        // SAFETY: x is in [0, w²] in every lane, so idx <= index(w²), and the table holds
+        // one entry more: the 4 bytes at 2 idx are inside it.
+        let g = unsafe { _mm256_i32gather_epi32::<2>(self.table.as_ptr().cast(), idx) };
+        let c = _mm256_blend_epi16::<0xaa>(g, zero);
+        // isqrt = c + [(c + 1)² <= x] = (c + 1) - [(c + 1)² > x] (c < 2^12: no overflow).
+        let c1 = _mm256_sub_epi32(c, _mm256_cmpeq_epi32(zero, zero));
+        let sq = _mm256_mullo_epi32(c1, c1);
+        let dist = _mm256_add_epi32(c1, _mm256_cmpgt_epi32(sq, x));
         // floor(ic t / w) for t = w - dist in [0, w]: the quotient <= ic < 2^32.
-        let t = _mm256_sub_epi64(self.w, dist);
-        let v = if POW2 {
-            // The product < 2^44.
-            _mm256_srlv_epi64(_mm256_mul_epu32(self.ic, t), self.log_w)
+        let t = _mm256_sub_epi32(self.w, dist);
+        if POW2 {
+            // ih t + floor(il t / w): ih t <= ih w <= ic and il t < w² <= 2^22, each exact
+            // in a dword, and so is their sum (the quotient).
+            let frac = _mm256_srl_epi32(_mm256_mullo_epi32(self.il, t), self.log_w);
+            _mm256_add_epi32(_mm256_mullo_epi32(self.ih, t), frac)
         } else {
-            div_w(&[self.ih, self.il, self.m_w, self.w], t)
-        };
-        // The low dwords of the four lanes.
-        let lo = _mm256_permutevar8x32_epi32(v, _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0));
-        _mm256_castsi256_si128(lo)
+            // In qwords, four at a time.
+            let wide = |h| div_w(&self.div_w, _mm256_cvtepu32_epi64(h));
+            let (v0, v1) = (
+                wide(_mm256_castsi256_si128(t)),
+                wide(_mm256_extracti128_si256::<1>(t)),
+            );
+            _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(half(v0)), half(v1))
+        }
     }
 }
 
-/// The dword mask of the first `n` (<= 4) of four pixels.
+/// The dword mask of the first `n` (<= 8) of eight pixels.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn first(n: usize) -> __m128i {
-    _mm_cmpgt_epi32(_mm_set1_epi32(n as i32), _mm_setr_epi32(0, 1, 2, 3))
+fn first(n: usize) -> __m256i {
+    _mm256_cmpgt_epi32(
+        _mm256_set1_epi32(n as i32),
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+    )
 }
 
-/// The larger of each of the four pixels `data[i..i + 4]` (those of mask k) and `v`.
+/// The larger of each of the eight pixels `data[i..i + 8]` (those of mask k) and `v`.
 ///
-/// Where the four lie in `data` (the band's rows, which no other thread draws) they are
+/// Where the eight lie in `data` (the band's rows, which no other thread draws) they are
 /// loaded and stored whole, with 0 in the lanes off the mask, which leaves those pixels as
 /// they were: Zen 3's masked store is several times a plain one. At the band's end, only
 /// the pixels of k are read and written.
@@ -183,19 +210,38 @@ fn first(n: usize) -> __m128i {
 /// The pixels of k must lie in `data`.
 #[inline]
 #[target_feature(enable = "avx2")]
-unsafe fn max_into(data: &mut [u32], i: usize, k: __m128i, v: __m128i) {
-    let p = data.as_mut_ptr().wrapping_add(i).cast::<__m128i>();
-    // SAFETY: the four pixels lie in `data` (the branch), or only those of k, as the caller
-    // promises, are read and written.
+unsafe fn max_into(data: &mut [u32], i: usize, k: __m256i, v: __m256i) {
+    let p = data.as_mut_ptr().wrapping_add(i).cast::<__m256i>();
+    // SAFETY: the eight pixels lie in `data` (the branch), or only those of k, as the
+    // caller promises, are read and written.
     unsafe {
-        if i + 4 <= data.len() {
-            let old = _mm_loadu_si128(p);
-            _mm_storeu_si128(p, _mm_max_epu32(old, _mm_and_si128(v, k)));
+        if i + 8 <= data.len() {
+            let old = _mm256_loadu_si256(p);
+            let v = opaque(_mm256_and_si256(v, k));
+            _mm256_storeu_si256(p, _mm256_max_epu32(old, v));
         } else {
-            let old = _mm_maskload_epi32(p.cast(), k);
-            _mm_maskstore_epi32(p.cast(), k, _mm_max_epu32(old, v));
+            let old = _mm256_maskload_epi32(p.cast(), k);
+            _mm256_maskstore_epi32(p.cast(), k, _mm256_max_epu32(old, v));
         }
     }
+}
+
+/// `a`, named in an empty `asm!` so that LLVM cannot see what it holds. Without it, LLVM
+/// sees that the lanes off the mask leave their pixels as they were and stores through the
+/// mask again (`vpmaskmovd`), which is what `max_into` avoids (measured on Zen 3, the
+/// frame bench: 14.1 ms with LLVM's masked store, 12.3 ms with this).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn opaque(mut a: __m256i) -> __m256i {
+    // SAFETY: no instruction; the register is only named (in a comment).
+    unsafe {
+        std::arch::asm!(
+            "/* {a} */",
+            a = inout(ymm_reg) a,
+            options(pure, nomem, nostack, preserves_flags)
+        );
+    }
+    a
 }
 
 /// Draws the rows y0..=y1 of segment `s` (bound `s.lanes`) into `data`, which starts at row
@@ -225,9 +271,10 @@ pub(super) unsafe fn rows(
     }
 }
 
-/// A segment whose box is at most eight pixels wide: every row is one or two vectors over
-/// the box, without spans or branches (the pixels of the box outside the skirt take 0,
-/// which changes nothing), and what depends on x alone is computed once.
+/// A segment whose box is at most eight pixels wide: every row is one vector over the box,
+/// without spans or branches (the pixels of the box outside the skirt take 0, which changes
+/// nothing), and what depends on x alone is computed once. A box of at most four pixels
+/// computes the distances of four.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn box_rows<const POW2: bool>(
@@ -241,7 +288,8 @@ fn box_rows<const POW2: bool>(
     let set = _mm256_set1_epi64x;
     let (a, d) = (s.a, s.d);
     let n = (s.x1 - s.x0 + 1) as usize;
-    let k = [first(n.min(4)), first(n.saturating_sub(4))];
+    let k = first(n);
+    let halves = (n > 4) as usize + 1;
     let apx0 = s.x0 * SUB + SUB / 2 - a.0;
     // Signed 32 x 32-bit products: |apx|, |bpx| < 2^12 in the box.
     let lane = |h: i64| _mm256_setr_epi64x(4 * h, 4 * h + 1, 4 * h + 2, 4 * h + 3);
@@ -260,21 +308,23 @@ fn box_rows<const POW2: bool>(
         let at = first_row + r * width;
         // What the slicing of the row did: the box in the band (so the unsafe below holds).
         assert!(at + n <= data.len());
-        for h in 0..(n > 4) as usize + 1 {
+        let mut d2 = [_mm256_setzero_si256(); 2];
+        for h in 0..halves {
             let ap2 = _mm256_add_epi64(apx2[h], set(apy * apy));
             let bp2 = _mm256_add_epi64(bpx2[h], set(bpy * bpy));
             let dot = _mm256_add_epi64(set(dot0), lane_dot[h]);
-            let v = l.value::<POW2>(ap2, bp2, dot);
-            // SAFETY: the lanes of k[h] are the pixels x0 + 4h.. of the row, within the
-            // box, which lies in the band's rows (data).
-            unsafe { max_into(data, at + 4 * h, k[h], v) };
+            d2[h] = l.dist2(ap2, bp2, dot);
         }
+        let v = l.value::<POW2>(d2[0], d2[1]);
+        // SAFETY: the lanes of k are the pixels x0.. of the row within the box, which lies
+        // in the band's rows (data).
+        unsafe { max_into(data, at, k, v) };
         apy += SUB;
         dot0 += SUB * d.1;
     }
 }
 
-/// A wider segment: each row over its span, four pixels at a time.
+/// A wider segment: each row over its span, eight pixels at a time.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn span_rows<const POW2: bool>(
@@ -305,20 +355,26 @@ fn span_rows<const POW2: bool>(
         let at = (py - row0) as usize * width + first_px as usize;
         let n = (last - first_px + 1) as usize;
         assert!(at + n <= data.len());
-        let mut j = 0;
-        while j < n {
-            let k = first((n - j).min(4));
+        // Four pixels' distances, then the next four's.
+        let mut next = || {
             // Signed 32 x 32-bit products: |apx|, |bpx| < 2^12.
             let ap2 = _mm256_add_epi64(_mm256_mul_epi32(apx, apx), apy2);
             let bpx = _mm256_sub_epi64(apx, l.d0);
             let bp2 = _mm256_add_epi64(_mm256_mul_epi32(bpx, bpx), bpy2);
-            let v = l.value::<POW2>(ap2, bp2, dot);
+            let d2 = l.dist2(ap2, bp2, dot);
+            apx = _mm256_add_epi64(apx, step_x);
+            dot = _mm256_add_epi64(dot, step_dot);
+            d2
+        };
+        let mut j = 0;
+        while j < n {
+            let k = first((n - j).min(8));
+            let lo = next();
+            let v = l.value::<POW2>(lo, next());
             // SAFETY: j < n, and the lanes of k are the pixels j..n of the span, which
             // lies in the band's rows (data).
             unsafe { max_into(data, at + j, k, v) };
-            apx = _mm256_add_epi64(apx, step_x);
-            dot = _mm256_add_epi64(dot, step_dot);
-            j += 4;
+            j += 8;
         }
     }
 }
