@@ -665,7 +665,35 @@ fn a_closed_stdout_is_one_line_and_exit_1() {
     );
 }
 
-/// `KAEN_VECTOR` forces a kernel path, which summary.json names; a path this CPU does not
+/// The renderer's kernels a run on path `p` must name: AVX-512's where the CPU has what
+/// each uses (IFMA for the raster, BW and VBMI for the compositing), else AVX2's on the
+/// AVX-512 and AVX2 paths; the scalar code on the others.
+fn render_kernels(p: kaen::num::vector::Path) -> [&'static str; 2] {
+    use kaen::num::vector::Path;
+    #[cfg(target_arch = "x86_64")]
+    let has = |f: &str| match f {
+        "ifma" => std::arch::is_x86_feature_detected!("avx512ifma"),
+        "bw" => std::arch::is_x86_feature_detected!("avx512bw"),
+        _ => std::arch::is_x86_feature_detected!("avx512vbmi"),
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let has = |_: &str| false;
+    match p {
+        Path::Avx512 => [
+            if has("ifma") { "avx512" } else { "avx2" },
+            if has("bw") && has("vbmi") {
+                "avx512"
+            } else {
+                "avx2"
+            },
+        ],
+        Path::Avx2 => ["avx2", "avx2"],
+        Path::Neon | Path::Scalar => ["scalar", "scalar"],
+    }
+}
+
+/// `KAEN_VECTOR` forces a kernel path, which summary.json names (the renderer's kernels
+/// too); a path this CPU does not
 /// run, or no path at all, is refused with one line and exit status 2 before anything is
 /// written.
 #[test]
@@ -690,6 +718,10 @@ fn kaen_vector_forces_a_path_or_is_refused() {
                 serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                     .unwrap();
             assert_eq!(s["kernels"], p.name());
+            let render = &s["render_kernels"];
+            let want = render_kernels(p);
+            assert_eq!(render["raster"], want[0], "{}: {render}", p.name());
+            assert_eq!(render["compositing"], want[1], "{}: {render}", p.name());
             hashes.push(s["final_hash"].clone());
         } else {
             let err = String::from_utf8_lossy(&o.stderr);

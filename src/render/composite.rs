@@ -87,7 +87,7 @@ pub fn compose_into(
 
 /// The compositing kernel of the run's kernels (`KAEN_VECTOR`, else the best the CPU
 /// has): AVX-512 where the CPU has its F, BW and VBMI, else AVX2; none for the scalar path.
-fn kernel_for_run() -> Option<Lanes> {
+pub fn kernel_for_run() -> Option<Lanes> {
     let path = crate::num::vector::Kernels::default_for_run().path();
     Lanes::for_path(path, |l| cpu_has(l).then_some(l))
 }
@@ -117,8 +117,8 @@ pub(super) fn cpu_has_lanes() -> bool {
     }
 }
 
-/// [`compose_into`], by kernel `lanes` (which the CPU must then have: [`cpu_has`]) or by
-/// the scalar code only.
+/// [`compose_into`], by kernel `lanes` where the CPU has it ([`cpu_has`]; else, and for
+/// `None`, by the scalar code only).
 fn compose_with(
     bg: &[[u8; 3]],
     flame: &[u32],
@@ -245,6 +245,12 @@ pub struct Renderer {
 impl Renderer {
     pub fn new() -> Renderer {
         Renderer::default()
+    }
+
+    /// The vector kernels it draws with, the raster's and the compositing's (`None`: the
+    /// scalar code), for summary.json.
+    pub fn kernels(&self) -> [Option<Lanes>; 2] {
+        [self.raster.kernel(), kernel_for_run()]
     }
 
     /// Draws the flame and smoke ridges of `steps`' streamlines and filters them (in

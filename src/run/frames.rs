@@ -158,6 +158,16 @@ fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> RunError + '_ {
 }
 
 impl<N: Real> FrameWriter<N> {
+    /// summary.json's `render_kernels`: the raster's and the compositing's vector kernels.
+    pub fn kernels_json(&self) -> serde_json::Value {
+        let [raster, compositing] = self
+            .exposure
+            .renderer()
+            .kernels()
+            .map(|k| k.map_or("scalar", |k| k.name()));
+        serde_json::json!({ "raster": raster, "compositing": compositing })
+    }
+
     /// Opens the frames of a new run, or with `resume` those of a resumed one: the exposure
     /// taken up, and the GIF made again from the frames already written (a GIF cannot be
     /// appended to), so that it is the same bytes as the one a run never stopped writes.

@@ -501,6 +501,7 @@ fn summary<N: Real>(
         "constants": constants_json(&eng.params),
         "threads": rayon::current_num_threads(),
         "kernels": eng.kernels.name(),
+        "render_kernels": frames.map(|f| f.kernels_json()),
         "particles_final": eng.world.particles.len(),
         "vortices_final": eng.world.vortices.len(),
         "particle_births": series.particle_births,
