@@ -299,7 +299,8 @@ pub enum Lanes {
     /// `raster_avx512` (eight pixels at a time; AVX-512 F, DQ, VL, IFMA) and
     /// `composite_avx512` (sixteen; F, BW, VBMI).
     Avx512,
-    /// `raster_avx2` (four pixels at a time) and `composite_avx2` (eight).
+    /// `raster_avx2` (eight pixels at a time, their distances four at a time) and
+    /// `composite_avx2` (eight).
     Avx2,
 }
 
@@ -539,7 +540,7 @@ pub(super) struct SqrtTable {
 }
 
 impl SqrtTable {
-    fn new(w2: u32) -> SqrtTable {
+    pub(super) fn new(w2: u32) -> SqrtTable {
         let n = Self::index(w2.max(1023)) + 2;
         SqrtTable {
             t: (0..n as u32)

@@ -10,7 +10,8 @@
 //! A segment whose box is at most eight pixels wide draws each row as one vector over the
 //! box, with no span and no branch: the box's pixels beyond the skirt take 0, which leaves
 //! the maximum as it was. Wider ones draw each row's span, eight pixels at a time. The
-//! pixels are loaded and stored whole inside the band (`max_into`).
+//! pixels are loaded and stored whole where all eight lie in the band (`max_into`), through
+//! the mask in its last seven.
 
 use super::raster::{FastSeg, SqrtTable, SUB_LANES};
 use super::SUB;
@@ -103,9 +104,16 @@ impl Lanes<'_> {
     #[inline]
     #[target_feature(enable = "avx2")]
     fn new<'t>(s: &FastSeg, w: i64, table: &'t SqrtTable) -> Lanes<'t> {
+        Lanes::of(s.d.0, s.len2, s.ic, w, table)
+    }
+
+    /// The constants of a segment of d = (d0, ·), |d|² = len2 and height ic.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn of(d0: i64, len2: i64, ic: u32, w: i64, table: &SqrtTable) -> Lanes<'_> {
         let (set, set8) = (_mm256_set1_epi64x, _mm256_set1_epi32);
-        let q = DivLen2::new(s.len2.max(1));
-        let ic = s.ic as i64;
+        let q = DivLen2::new(len2.max(1));
+        let ic = ic as i64;
         // Two divisions a segment fewer where the shift serves.
         let pow2 = w.count_ones() == 1;
         let (ih, il) = match pow2 {
@@ -117,8 +125,8 @@ impl Lanes<'_> {
             false => [ic / w, ic % w, (1i64 << 32) / w, w],
         };
         Lanes {
-            d0: set(s.d.0),
-            len2: set(s.len2),
+            d0: set(d0),
+            len2: set(len2),
             div: [set(q.d), set(q.m), set(q.a), set(q.sh)],
             w: set8(w as i32),
             w2: set8((w * w) as i32),
@@ -148,7 +156,7 @@ impl Lanes<'_> {
     }
 
     /// The formula's value at eight pixels from their squared distances (the low dwords of
-    /// `d2`, pixels 0-3 in `lo` and 4-7 in `hi`), in pixel order; the division by w a shift
+    /// the qwords, pixels 0-3 in `lo` and 4-7 in `hi`), in pixel order; the division by w a shift
     /// if `POW2` (w a power of two).
     #[inline]
     #[target_feature(enable = "avx2")]
@@ -454,6 +462,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `Lanes::value` against the formula, ic (w - isqrt(min(d2, w²))) / w, for every w
+    /// the kernel takes (1..=2^11, both divisions by w), at every d2 where isqrt steps (c²
+    /// and c² - 1 for c <= w; every d2 for w <= 300) and beyond w², eight lanes at a time
+    /// in pixel order, with ic at both ends of its range and at random.
+    #[test]
+    fn the_value_is_the_formula_for_every_w() {
+        if super::super::raster::Lanes::Avx2.on_cpu().is_none() {
+            crate::skip::skipped("AVX2's value of a pixel (this CPU has no AVX2)");
+            return;
+        }
+        let mut r = crate::rng::Stream::new(5, 4);
+        for w in 1..=1u64 << 11 {
+            let table = SqrtTable::new((w * w) as u32);
+            let mut d2s: Vec<u64> = match w <= 300 {
+                true => (0..=w * w).collect(),
+                false => (0..=w).flat_map(|c| [c * c, (c * c).max(1) - 1]).collect(),
+            };
+            d2s.extend([w * w + 1, 2 * w * w, (1 << 26) - 1]);
+            let ics = [0, 1, w - 1, w + 1, u32::MAX as u64, r.below(1 << 32)];
+            let ic = ics[r.below(ics.len() as u64) as usize].min(u32::MAX as u64) as u32;
+            for d2 in d2s.chunks(8) {
+                let mut x = [0u64; 8];
+                x[..d2.len()].copy_from_slice(d2);
+                // SAFETY: the CPU has AVX2 (checked above).
+                let got = unsafe { lanes_value(ic, w, &table, x) };
+                for (k, &d2) in d2.iter().enumerate() {
+                    let dist = d2.min(w * w).isqrt();
+                    let want = ic as u64 * (w - dist) / w;
+                    assert_eq!(got[k] as u64, want, "ic {ic}, w {w}, d2 {d2}, lane {k}");
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn lanes_value(ic: u32, w: u64, table: &SqrtTable, x: [u64; 8]) -> [u32; 8] {
+        let l = Lanes::of(0, 1, ic, w as i64, table);
+        let mut out = [0u32; 8];
+        // SAFETY: 32-byte unaligned loads of four u64 and a store of eight u32.
+        unsafe {
+            let lo = _mm256_loadu_si256(x.as_ptr().cast());
+            let hi = _mm256_loadu_si256(x[4..].as_ptr().cast());
+            let v = match w.count_ones() {
+                1 => l.value::<true>(lo, hi),
+                _ => l.value::<false>(lo, hi),
+            };
+            _mm256_storeu_si256(out.as_mut_ptr().cast(), v);
+        }
+        out
     }
 
     #[target_feature(enable = "avx2")]
