@@ -15,6 +15,7 @@
 
 use super::raster::{FastSeg, SqrtTable, SUB_LANES};
 use super::SUB;
+use crate::num::simd::opaque;
 use std::arch::x86_64::*;
 
 /// floor(n / d) for 1 <= d < 2^25 and 0 <= n < d², by a 32-bit reciprocal: with L the bit
@@ -225,6 +226,9 @@ unsafe fn max_into(data: &mut [u32], i: usize, k: __m256i, v: __m256i) {
     unsafe {
         if i + 8 <= data.len() {
             let old = _mm256_loadu_si256(p);
+            // Hidden from LLVM, which otherwise sees that the lanes off the mask leave their
+            // pixels as they were and stores through the mask again (measured on Zen 3, the
+            // frame bench: 14.1 ms with its masked store, 12.3 ms with this).
             let v = opaque(_mm256_and_si256(v, k));
             _mm256_storeu_si256(p, _mm256_max_epu32(old, v));
         } else {
@@ -232,24 +236,6 @@ unsafe fn max_into(data: &mut [u32], i: usize, k: __m256i, v: __m256i) {
             _mm256_maskstore_epi32(p.cast(), k, _mm256_max_epu32(old, v));
         }
     }
-}
-
-/// `a`, named in an empty `asm!` so that LLVM cannot see what it holds. Without it, LLVM
-/// sees that the lanes off the mask leave their pixels as they were and stores through the
-/// mask again (`vpmaskmovd`), which is what `max_into` avoids (measured on Zen 3, the
-/// frame bench: 14.1 ms with LLVM's masked store, 12.3 ms with this).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn opaque(mut a: __m256i) -> __m256i {
-    // SAFETY: no instruction; the register is only named (in a comment).
-    unsafe {
-        std::arch::asm!(
-            "/* {a} */",
-            a = inout(ymm_reg) a,
-            options(pure, nomem, nostack, preserves_flags)
-        );
-    }
-    a
 }
 
 /// Draws the rows y0..=y1 of segment `s` (bound `s.lanes`) into `data`, which starts at row

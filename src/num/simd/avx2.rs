@@ -27,10 +27,11 @@ macro_rules! avx2 {
     };
 }
 
-/// `L8::opaque`: the register named in an empty `asm!`, so LLVM cannot see what it holds.
+/// `L8::opaque` (and the AVX2 raster kernel's stores): the register named in an empty
+/// `asm!`, so LLVM cannot see what it holds.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn opaque(mut a: R) -> R {
+pub(crate) fn opaque(mut a: R) -> R {
     // SAFETY: no instruction; the register is only named (in a comment).
     unsafe {
         std::arch::asm!(

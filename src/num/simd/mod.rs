@@ -29,6 +29,9 @@ pub use twice::Twice;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+/// For the AVX2 raster kernel (`render::raster_avx2`).
+#[cfg(all(feature = "output", target_arch = "x86_64"))]
+pub(crate) use avx2::opaque;
 #[cfg(target_arch = "x86_64")]
 pub use avx2::Avx2;
 
