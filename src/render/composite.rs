@@ -87,7 +87,7 @@ pub fn compose_into(
 
 /// The compositing kernel of the run's kernels (`KAEN_VECTOR`, else the best the CPU
 /// has): AVX-512 where the CPU has its F, BW and VBMI, else AVX2; none for the scalar path.
-pub fn kernel_for_run() -> Option<Lanes> {
+fn kernel_for_run() -> Option<Lanes> {
     let path = crate::num::vector::Kernels::default_for_run().path();
     Lanes::for_path(path, |l| cpu_has(l).then_some(l))
 }
