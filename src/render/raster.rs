@@ -1060,6 +1060,74 @@ mod tests {
         }
     }
 
+    /// The AVX2 kernel's whole stores stay inside the rows it is given: a buffer whose last
+    /// pixel is the last word before an unmapped page (a store one pixel beyond it faults
+    /// and ends the test binary), every width from 1 to 24, short segments all over it and
+    /// at its last row's end, with a skirt of a power of two and one not; the pixels equal
+    /// the rasteriser as first written. (The pixels beyond the mask are written back as
+    /// they were, so only a fault shows a store too long.)
+    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
+    #[test]
+    fn the_avx2_kernel_stores_only_inside_its_rows() {
+        let Some(lanes) = Lanes::Avx2.on_cpu() else {
+            crate::skip::skipped("the AVX2 kernel's stores (this CPU has no AVX2)");
+            return;
+        };
+        let page = 4096;
+        // SAFETY: a fresh anonymous mapping of two pages, the second made inaccessible; the
+        // slices below lie in the first, and the mapping is removed at the end.
+        let base = unsafe {
+            let m = libc::mmap(
+                std::ptr::null_mut(),
+                2 * page,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            assert_ne!(m, libc::MAP_FAILED);
+            assert_eq!(
+                libc::mprotect(m.cast::<u8>().add(page).cast(), page, libc::PROT_NONE),
+                0
+            );
+            m.cast::<u8>()
+        };
+        let mut r = crate::rng::Stream::new(11, 7);
+        for width in 1..=24usize {
+            let height = 9;
+            let n = width * height;
+            // SAFETY: n u32 ending at the first page's end, inside the mapping.
+            let data =
+                unsafe { std::slice::from_raw_parts_mut(base.add(page - 4 * n).cast::<u32>(), n) };
+            for w in [512, 768] {
+                let mut pen = Pen::new(w, true).unwrap();
+                pen.lanes = Some(lanes);
+                data.fill(0);
+                let mut want = ZBuffer::new(width, height);
+                for k in 0..200 {
+                    let mut s = random_segment(&mut r, width, height);
+                    if k % 2 == 0 {
+                        // Around the end of the last row.
+                        let end = (width as i64 * SUB, height as i64 * SUB);
+                        let near = |r: &mut crate::rng::Stream| r.below(6 * SUB as u64) as i64;
+                        s.a = (end.0 - near(&mut r), end.1 - near(&mut r));
+                        s.b = (
+                            s.a.0 + near(&mut r) - 3 * SUB,
+                            s.a.1 + near(&mut r) - 3 * SUB,
+                        );
+                    }
+                    reference_segment(&mut want, s.a, s.b, s.ic, w);
+                    if let Some(p) = Prep::new(s.a, s.b, s.ic, &pen, width, height) {
+                        draw_rows(data, width, 0, height as i64, &p, &pen);
+                    }
+                }
+                assert_eq!(&data[..], &want.data[..], "width {width}, w {w}");
+            }
+        }
+        // SAFETY: the mapping made above, no slice of it alive.
+        assert_eq!(unsafe { libc::munmap(base.cast(), 2 * page) }, 0);
+    }
+
     /// Each kernel path's raster kernel: AVX-512 falls back to AVX2 where the CPU lacks
     /// IFMA (or AVX-512), AVX2 never takes AVX-512, the others take none.
     #[test]
