@@ -388,6 +388,9 @@ fn sort_cells<N: Real>(
     for c in c0..c1 {
         let (a, b) = (start[c] as usize - base, start[c + 1] as usize - base);
         let out = &mut order[a..b];
+        if out.is_empty() {
+            continue;
+        }
         if filled.parts == 1 {
             // One part: the cell's points lie together.
             let (a, b) = filled.run(0, c);
@@ -473,17 +476,132 @@ const RANK_MAX: usize = 32;
 
 /// Writes one cell's indices `is` (ascending, as the counting sort leaves them) to `out`
 /// sorted by their x `xs`, ties by index. Each point goes to its rank, the number of points
-/// before it: those earlier in `is` with x no greater, and those later with x less. For the
-/// dozen points of a cell these comparisons, without branches (and vectorised), cost less
-/// than a sort's, about every other of which a branch predictor misses on points in no
-/// order. The order is total, so the result is deterministic and the same whichever thread
-/// sorts which cells; x is never NaN (f64 saturates it to 0).
+/// before it in (x, place) order. For the dozen points of a cell these comparisons, without
+/// branches (and vectorised), cost less than a sort's, about every other of which a branch
+/// predictor misses on points in no order. The order is total, so the result is
+/// deterministic and the same whichever thread sorts which cells; x is never NaN (f64
+/// saturates it to 0).
 fn sort_by_rank<N: Real>(xs: &[N], is: &[u32], out: &mut [u32]) {
-    for (k, (&x, &i)) in xs.iter().zip(is).enumerate() {
-        let earlier = xs[..k].iter().filter(|&&y| y <= x).count();
-        let later = xs[k + 1..].iter().filter(|&&y| y < x).count();
-        out[earlier + later] = i;
+    if let Some(l) = N::LANES {
+        if rank_by_keys((l.raw)(xs), is, out) {
+            return;
+        }
     }
+    // Lanes in fours (a vector of 32-bit x): the work grows with the square of the lanes.
+    match xs.len().div_ceil(4) {
+        0 | 1 => rank_in::<N, 4>(xs, is, out),
+        2 => rank_in::<N, 8>(xs, is, out),
+        3 => rank_in::<N, 12>(xs, is, out),
+        4 => rank_in::<N, 16>(xs, is, out),
+        5 => rank_in::<N, 20>(xs, is, out),
+        6 => rank_in::<N, 24>(xs, is, out),
+        _ => rank_in::<N, RANK_MAX>(xs, is, out),
+    }
+}
+
+/// `sort_by_rank` for W lanes: each point adds its comparison with every lane to the
+/// lanes' ranks (a loop of constant length over lanes, which the compiler vectorises whole,
+/// with no sum across lanes). The lanes past the cell's points hold N::MAX; their ranks are
+/// never read.
+#[inline]
+fn rank_in<N: Real, const W: usize>(xs: &[N], is: &[u32], out: &mut [u32]) {
+    let mut pad = [N::MAX; W];
+    pad[..xs.len()].copy_from_slice(xs);
+    let mut rank = [0u32; W];
+    // Lane numbers as u32, not usize: 32-bit compares vectorise on every x86-64.
+    let lane: [u32; W] = std::array::from_fn(|k| k as u32);
+    for (j, &y) in (0u32..).zip(xs) {
+        for ((r, &x), &k) in rank.iter_mut().zip(&pad).zip(&lane) {
+            *r += ((y < x) | ((y == x) & (j < k))) as u32;
+        }
+    }
+    for (&r, &i) in rank.iter().zip(is) {
+        out[r as usize] = i;
+    }
+}
+
+/// Bits of a cell's place in its key (the cells ranked have at most `RANK_MAX` points).
+const PLACE_BITS: u32 = RANK_MAX.trailing_zeros();
+
+/// `sort_by_rank` on raw 32-bit x, where the cell's x span less than 2^(31 - PLACE_BITS):
+/// each point's key ((x - min x) 2^PLACE_BITS + place) is below 2^31 and orders the points
+/// as (x, place) does, so a rank is one compare per lane rather than three and two logic
+/// operations. `false` (nothing written) where the span is wider (points clamped to the
+/// grid's edge cells).
+fn rank_by_keys(xs: &[i32], is: &[u32], out: &mut [u32]) -> bool {
+    let (lo, hi) = xs
+        .iter()
+        .fold((i32::MAX, i32::MIN), |(l, h), &x| (l.min(x), h.max(x)));
+    if xs.is_empty() || hi as i64 - lo as i64 >= 1 << (31 - PLACE_BITS) {
+        return xs.is_empty();
+    }
+    match xs.len().div_ceil(4) {
+        1 => keys_in::<1>(xs, lo, is, out),
+        2 => keys_in::<2>(xs, lo, is, out),
+        3 => keys_in::<3>(xs, lo, is, out),
+        4 => keys_in::<4>(xs, lo, is, out),
+        5 => keys_in::<5>(xs, lo, is, out),
+        6 => keys_in::<6>(xs, lo, is, out),
+        _ => keys_in::<{ RANK_MAX / 4 }>(xs, lo, is, out),
+    }
+    true
+}
+
+/// `rank_by_keys` in V vectors of four lanes (the lanes past the points hold keys whose
+/// ranks are never read).
+#[inline]
+fn keys_in<const V: usize>(xs: &[i32], lo: i32, is: &[u32], out: &mut [u32]) {
+    let mut key = [0i32; RANK_MAX];
+    for (k, (&x, p)) in key.iter_mut().zip(xs.iter().zip(0i32..)) {
+        *k = (x.wrapping_sub(lo) << PLACE_BITS) | p;
+    }
+    // SAFETY (x86-64): SSE2 is part of the x86-64 baseline, which every build targets.
+    #[allow(unused_unsafe)]
+    let rank = unsafe { ranks_of::<V>(&key, xs.len()) };
+    for (&r, &i) in rank.iter().zip(is) {
+        out[r as usize] = i;
+    }
+}
+
+/// Each of the first 4V lanes' number of keys among the first n below its own, by SSE2
+/// (every x86-64 has it): each key broadcast, compared with every lane and the mask (-1)
+/// subtracted from the ranks. Left to itself the compiler spilled the ranks and summed
+/// across lanes.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "sse2")]
+fn ranks_of<const V: usize>(key: &[i32; RANK_MAX], n: usize) -> [i32; RANK_MAX] {
+    use std::arch::x86_64::*;
+    let lanes: [__m128i; V] = std::array::from_fn(|v| {
+        let k = &key[4 * v..4 * v + 4];
+        _mm_set_epi32(k[3], k[2], k[1], k[0])
+    });
+    let mut rank = [_mm_setzero_si128(); V];
+    for &y in &key[..n] {
+        let y = _mm_set1_epi32(y);
+        for (r, &k) in rank.iter_mut().zip(&lanes) {
+            *r = _mm_sub_epi32(*r, _mm_cmpgt_epi32(k, y));
+        }
+    }
+    let mut out = [0i32; RANK_MAX];
+    for (o, r) in out.chunks_exact_mut(4).zip(rank) {
+        // SAFETY: __m128i and [i32; 4] are both 16 plain bytes.
+        o.copy_from_slice(&unsafe { std::mem::transmute::<__m128i, [i32; 4]>(r) });
+    }
+    out
+}
+
+/// `ranks_of` in portable code (the compiler vectorises it on aarch64).
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+fn ranks_of<const V: usize>(key: &[i32; RANK_MAX], n: usize) -> [i32; RANK_MAX] {
+    let mut rank = [0i32; RANK_MAX];
+    for &y in &key[..n] {
+        for (r, &k) in rank[..4 * V].iter_mut().zip(key) {
+            *r += (k > y) as i32;
+        }
+    }
+    rank
 }
 
 /// For a large cell, in place of `sort_by_rank`: the library's sort of its indices `out`
@@ -501,7 +619,7 @@ fn sort_by_key_of<N: Real>(xs: &[N], out: &mut [u32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::num::I16F16;
+    use crate::num::{I16F16, I32F32};
     use crate::rng::Stream;
 
     /// Asserts that every run of cells of a row of `g` is sorted by x, ties by index.
@@ -599,4 +717,41 @@ mod tests {
             assert_rows_sorted(&g, &xs);
         }
     }
+
+    /// Every cell size the ranks take (0 to `RANK_MAX` points), against the library's
+    /// stable sort by x: x spans of a few raw units (many ties, broken by place), of a cell,
+    /// and wider than the packed keys hold (points clamped from far off the grid), in a
+    /// 32-bit format (keys), a 64-bit one and f64 (lanes).
+    #[test]
+    fn ranks_are_the_stable_sort_of_every_small_cell() {
+        fn check<N: Real>(rng: &mut Stream, span: N) {
+            for n in 0..=RANK_MAX {
+                for _ in 0..20 {
+                    let xs: Vec<N> = (0..n).map(|_| rng.range(span.neg(), span)).collect();
+                    let is: Vec<u32> = (0..n as u32).map(|k| 3 * k + 1).collect();
+                    let mut want: Vec<(N, u32)> = xs.iter().copied().zip(is.clone()).collect();
+                    want.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+                    let mut got = vec![u32::MAX; n];
+                    sort_by_rank(&xs, &is, &mut got);
+                    let want: Vec<u32> = want.iter().map(|w| w.1).collect();
+                    assert_eq!(got, want, "{} n={n} span={}", N::NAME, span.to_f64());
+                }
+            }
+        }
+        let mut rng = Stream::new(11, 4);
+        for span in [
+            N16::EPS.mul_ratio(3, 1),
+            N16::ratio(1, 25),
+            N16::from_int(2000),
+        ] {
+            check::<N16>(&mut rng, span);
+        }
+        // 2^(31 - PLACE_BITS) raw units and a little less: the widest span the keys hold.
+        let edge = N16::from_bits((1 << (31 - PLACE_BITS)) / 2);
+        check::<N16>(&mut rng, edge);
+        check::<N16>(&mut rng, edge.sub(N16::EPS));
+        check::<I32F32>(&mut rng, I32F32::from_int(3));
+        check::<f64>(&mut rng, 3.0);
+    }
+    type N16 = I16F16;
 }
