@@ -391,7 +391,14 @@ fn substep_relaxation_is_sign_symmetric() {
         force: false,
     };
     for _ in 0..200 {
-        advance(&mut ps, p, &clock, &inp, true);
+        advance(
+            &mut ps,
+            p,
+            &clock,
+            &inp,
+            true,
+            kaen::num::vector::Kernels::best(),
+        );
         assert_eq!(ps.vx[0], ps.vx[1].neg());
         assert_eq!(ps.vy[0], ps.vy[1].neg());
         assert_eq!(ps.temp[0], ps.temp[1].neg());

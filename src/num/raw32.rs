@@ -20,6 +20,8 @@ pub trait Raw32: Real<Acc = i64> + bytemuck::Pod {
 pub struct Lanes<N: Real> {
     /// A slice's raw bits.
     pub raw: fn(&[N]) -> &[i32],
+    /// A mutable slice's raw bits.
+    pub raw_mut: fn(&mut [N]) -> &mut [i32],
     pub to_raw: fn(N) -> i32,
     pub from_raw_sum: fn(i64) -> N,
     /// Accumulators as the raw i64 sums the kernels add into.
@@ -31,6 +33,7 @@ pub struct Lanes<N: Real> {
 impl<N: Raw32> Lanes<N> {
     pub const OF: Lanes<N> = Lanes {
         raw: |s| bytemuck::cast_slice(s),
+        raw_mut: |s| bytemuck::cast_slice_mut(s),
         to_raw: N::to_raw32,
         from_raw_sum: N::from_raw_sum,
         acc_raw_mut: |s| s,

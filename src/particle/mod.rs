@@ -10,6 +10,7 @@ mod interaction_tiles;
 pub mod kernel_table;
 pub mod kernels;
 pub mod motion;
+mod motion_lanes;
 
 use crate::input::{Check, Conv, SceneError, Tab, Val};
 use crate::num::exact::Q;

@@ -192,7 +192,14 @@ pub(super) fn particle_motion<N: Real>(e: &mut Engine<N>) -> Tally {
         heat: want.heat,
         force: want.force,
     };
-    motion::advance(ps, &e.params.p, &e.params.motion, &inputs, sc.last_substep);
+    motion::advance(
+        ps,
+        &e.params.p,
+        &e.params.motion,
+        &inputs,
+        sc.last_substep,
+        e.kernels,
+    );
     Tally::default()
 }
 
