@@ -522,6 +522,7 @@ fn rank_in<N: Real, const W: usize>(xs: &[N], is: &[u32], out: &mut [u32]) {
 
 /// Bits of a cell's place in its key (the cells ranked have at most `RANK_MAX` points).
 const PLACE_BITS: u32 = RANK_MAX.trailing_zeros();
+const _: () = assert!(RANK_MAX.is_power_of_two(), "places need PLACE_BITS bits");
 
 /// `sort_by_rank` on raw 32-bit x, where the cell's x span less than 2^(31 - PLACE_BITS):
 /// each point's key ((x - min x) 2^PLACE_BITS + place) is below 2^31 and orders the points
@@ -746,10 +747,26 @@ mod tests {
         ] {
             check::<N16>(&mut rng, span);
         }
-        // 2^(31 - PLACE_BITS) raw units and a little less: the widest span the keys hold.
-        let edge = N16::from_bits((1 << (31 - PLACE_BITS)) / 2);
-        check::<N16>(&mut rng, edge);
-        check::<N16>(&mut rng, edge.sub(N16::EPS));
+        // Spans of exactly 2^(31 - PLACE_BITS) raw units (too wide for the keys: the
+        // fallback) and one less (the widest the keys hold), the ends in every place.
+        let limit = 1i32 << (31 - PLACE_BITS);
+        for span in [limit, limit - 1] {
+            for n in 2..=RANK_MAX {
+                for end in 0..n {
+                    let lo = N16::from_bits(-(limit / 2));
+                    let mut xs: Vec<N16> = (0..n)
+                        .map(|k| lo.add(N16::from_bits((k as i32 * 7919) % span)))
+                        .collect();
+                    (xs[end], xs[(end + 1) % n]) = (lo.add(N16::from_bits(span)), lo);
+                    let is: Vec<u32> = (0..n as u32).collect();
+                    let mut want: Vec<u32> = is.clone();
+                    want.sort_by(|&a, &b| xs[a as usize].partial_cmp(&xs[b as usize]).unwrap());
+                    let mut got = vec![u32::MAX; n];
+                    sort_by_rank(&xs, &is, &mut got);
+                    assert_eq!(got, want, "span {span} n={n} end={end}");
+                }
+            }
+        }
         check::<I32F32>(&mut rng, I32F32::from_int(3));
         check::<f64>(&mut rng, 3.0);
     }

@@ -90,7 +90,7 @@ fn raw_consts<N: Real>(
     kernels: Kernels,
 ) -> Option<(lanes::Consts, Kernels)> {
     let l = N::LANES?;
-    if !kernels.vector() || clock.substeps != 1 {
+    if !lanes::runs_on(kernels) || clock.substeps != 1 {
         return None;
     }
     let r = |v: N| l.one(&v) as i64;
@@ -234,5 +234,56 @@ fn advance_one<N: Real>(
     ps.temp[o] = nt;
     if age {
         ps.age[o] = ps.age[o].saturating_add(1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::I16F16;
+
+    /// On a CPU with vector kernels, a 32-bit format's motion takes the blocks, and a block
+    /// of small values is kept (the bits are checked against the scalar rules in
+    /// tests/motion.rs, which cannot tell a block from its scalar fallback).
+    #[test]
+    fn small_blocks_are_kept_on_vector_kernels() {
+        let src = "steps = 1\ndt = 0.02\nseed = 1\n[domain]\nwidth = 4.0\nheight = 4.0\n\
+                   [particles]\nalpha = 0.96\nbeta = 0.25\nD = 0.04\nS = 0.5\nD1 = 0.03\nH = 2.0\n";
+        let scene = crate::scene::load_str("test.toml", src).unwrap();
+        let p = crate::scene::params::Params::<I16F16>::from_scene(&scene).unwrap();
+        let k = Kernels::best();
+        let sums = Sums::<I16F16>::default();
+        let inp = Inputs {
+            field: None,
+            sums: Some(&sums),
+            heat: true,
+            force: true,
+        };
+        let raw = raw_consts(&p.p, &p.motion, &inp, true, k);
+        if !lanes::runs_on(k) {
+            assert!(raw.is_none());
+            println!("SKIPPED (no vector kernels with AVX2 on this CPU): the blocks do not run");
+            return;
+        }
+        let (c, k) = raw.expect("the blocks run on vector kernels");
+        let small = |q: usize| (q as i32 - 3) << 14;
+        let mut b = lanes::Block {
+            x: std::array::from_fn(small),
+            vx: std::array::from_fn(small),
+            temp: std::array::from_fn(small),
+            heat: std::array::from_fn(small),
+            fx: std::array::from_fn(small),
+            kind: std::array::from_fn(|q| (q % 2) as u8),
+            ..Default::default()
+        };
+        let before = b;
+        assert!(
+            lanes::advance(&mut b, &c, k),
+            "a block of small values kept"
+        );
+        assert_ne!(b.x, before.x, "and advanced");
+        assert_eq!(b.age, [1; BLOCK]);
+        // Nothing is kept in another format or on the scalar kernels.
+        assert!(raw_consts(&p.p, &p.motion, &inp, true, Kernels::scalar()).is_none());
     }
 }

@@ -1,6 +1,6 @@
 //! The Euler step of `motion` for eight particles at a time, in the raw bits of the formats
 //! stored in 32 bits (I16F16, I24F8), on the vector kernels' CPUs: every product and sum of
-//! `advance_chunk` in i64 lanes (exact: a product of two 32-bit values and a sum of two fit),
+//! `motion::advance_one` in i64 lanes (exact: a product of two 32-bit values and a sum of two fit),
 //! each rounded as `mul` rounds, with no saturation counted. Where any result of a block
 //! lies outside the 32-bit range, which is where the scalar rules would saturate, the block
 //! writes nothing and reports it, and the scalar code computes it and counts the saturations:
@@ -12,7 +12,7 @@ use crate::num::vector::Kernels;
 /// Particles per block.
 pub const BLOCK: usize = 8;
 
-/// The step's constants as raw bits (see `motion::advance_chunk`).
+/// The step's constants as raw bits (see `motion::advance_one`).
 #[derive(Clone, Copy, Debug)]
 pub struct Consts {
     pub frac: u32,
@@ -47,8 +47,19 @@ pub struct Block {
     pub fy: [i32; BLOCK],
 }
 
+/// Whether the blocks run on `kernels`: vector ones, and on x86-64 a CPU with AVX2 (the
+/// AVX-512 path is chosen by its own features, which do not imply AVX2's).
+pub fn runs_on(kernels: Kernels) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return false;
+    }
+    kernels.vector()
+}
+
 /// Advances the block in place on `kernels` (their CPU's vector instructions, the same
-/// bits); `false`, the block unchanged, where a result would saturate.
+/// bits; `runs_on(kernels)` must hold); `false`, the block unchanged, where a result would
+/// saturate.
 pub fn advance(b: &mut Block, c: &Consts, kernels: Kernels) -> bool {
     if !c.force {
         (b.fx, b.fy) = ([0; BLOCK], [0; BLOCK]);
@@ -57,8 +68,8 @@ pub fn advance(b: &mut Block, c: &Consts, kernels: Kernels) -> bool {
         b.heat = [0; BLOCK];
     }
     #[cfg(target_arch = "x86_64")]
-    if kernels.vector() {
-        // SAFETY: the vector kernels run only on CPUs with AVX2 (AVX-512 ones have it too).
+    if std::arch::is_x86_feature_detected!("avx2") && kernels.vector() {
+        // SAFETY: this CPU has AVX2 (just detected).
         return unsafe { advance_avx2(b, c) };
     }
     let _ = kernels;
@@ -76,7 +87,8 @@ fn advance_avx2(b: &mut Block, c: &Consts) -> bool {
 const LO: i64 = i32::MIN as i64;
 const HI: i64 = i32::MAX as i64;
 
-/// A multiple of every 2^frac above every product's magnitude: the rounding shifts a value
+/// A multiple of every 2^frac, no smaller than any product's magnitude (2^62 = MIN MIN,
+/// whose block is discarded anyway): the rounding shifts a value
 /// lifted by it, so a logical shift (which AVX2 has for 64-bit lanes; an arithmetic one it
 /// has not) floors it.
 const LIFT: i64 = 1 << 62;
