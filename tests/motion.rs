@@ -451,14 +451,45 @@ fn every_particle_reads_its_own_field_value_in_any_chunk() {
 /// in raw lanes (`particle::motion_lanes`) and must give the scalar rules' bits and
 /// saturation counts: particles with values of every size (a quarter of the blocks hold
 /// raw values anywhere in 32 bits, so some saturate and fall back to the scalar code),
-/// flames and smoke, with and without a field, heat, force and ageing, 1003 particles (a
-/// block cut by each chunk's end and a tail), and two particles among small ones that each
-/// saturate in one sum alone (which only that sum's test can see).
+/// flames and smoke, with and without a field, heat, force and ageing, 5099 particles (two
+/// chunks and a tail), and among small values particles that saturate in one product or
+/// sum alone (which only that one's range test can see), under three sets of constants.
 #[test]
 fn blocks_of_eight_are_the_scalar_rules_on_every_path() {
     check_blocks::<I16F16>(I16F16::from_bits, "0.02", "D = 0.04\nD1 = 0.03");
     check_blocks::<kaen::num::I24F8>(kaen::num::I24F8::from_bits, "0.5", "D = 1.0\nD1 = 0.75");
 }
+
+/// A crafted particle: its index, T, heat sum, force sums (as fractions of N::ONE) and field
+/// velocity in x, raw.
+type Crafted = (usize, i32, i32, (i64, i64), i32);
+
+/// Constants (alpha, beta, H) and the particles each makes saturate in one place alone
+/// (MAX = i32::MAX raw; S = 0.5 for a flame, force_dt = dt): with the first, u = field +
+/// S f dt just above MAX (40) and alpha T + beta heat = 1.25 MAX (49); with the second,
+/// H T = 1.2 MAX brought back by S f_y = -0.5 MAX (40) and beta heat = 1.2 MAX brought back
+/// by alpha T < 0 (49), each in its own block; with the third, alpha T = 1.2 MAX brought
+/// back by beta heat < 0.
+const CASES: [(&str, &[Crafted]); 3] = [
+    (
+        "alpha = 0.96\nbeta = 0.75\nH = 0.5",
+        &[
+            (40, 0, 0, (1, 0), i32::MAX - 1),
+            (49, 1288490188, 1932735283, (0, 0), 0),
+        ],
+    ),
+    (
+        "alpha = 0.96\nbeta = 4.0\nH = 2.0",
+        &[
+            (40, 1288490188, 0, (0, -1), 0),
+            (49, -644245094, 644245094, (0, 0), 0),
+        ],
+    ),
+    (
+        "alpha = 2.0\nbeta = 0.75\nH = 0.5",
+        &[(40, 1288490188, -1073741823, (0, 0), 0)],
+    ),
+];
 
 /// `blocks_of_eight_are_the_scalar_rules_on_every_path` in one format, with a dt and the
 /// ranges it resolves.
@@ -466,95 +497,91 @@ fn check_blocks<N: Real>(from_raw: fn(i32) -> N, dt: &str, ranges: &str) {
     use kaen::num::vector::Kernels;
     use kaen::particle::interaction::Sums;
     use kaen::particle::motion::{advance, Inputs};
-    let e = engine::<N>(&format!(
-        "steps = 1\ndt = {dt}\nseed = 1\n[domain]\nwidth = 4.0\nheight = 4.0\n\
-         [particles]\nalpha = 0.96\nbeta = 0.75\nS = 0.5\nsmoke_S = -1.5\nH = 0.5\n{ranges}\n"
-    ));
-    let mut rng = kaen::rng::Stream::new(7, 3);
-    let n = 1003;
-    let mut value = |i: usize| -> N {
-        let r = rng.bits();
-        let wide = (i / 8) % 4 == 3;
-        from_raw(if wide { r as i32 } else { (r as i32) >> 11 })
-    };
-    let mut ps = kaen::state::Particles::<N>::new();
-    for i in 0..n {
-        let kind = if i % 3 == 0 {
-            kaen::scene::Kind::Smoke
-        } else {
-            kaen::scene::Kind::Flame
+    for (constants, crafted) in CASES {
+        let e = engine::<N>(&format!(
+            "steps = 1\ndt = {dt}\nseed = 1\n[domain]\nwidth = 4.0\nheight = 4.0\n\
+             [particles]\n{constants}\nS = 0.5\nsmoke_S = -1.5\n{ranges}\n"
+        ));
+        let mut rng = kaen::rng::Stream::new(7, 3);
+        let n = 5099;
+        let mut value = |i: usize| -> N {
+            let r = rng.bits();
+            let wide = (i / 8) % 4 == 3;
+            from_raw(if wide { r as i32 } else { (r as i32) >> 11 })
         };
-        let (x, y, t) = (value(i), value(i), value(i));
-        ps.push(i as u64, kind, x, y, t);
-        (ps.vx[i], ps.vy[i]) = (value(i), value(i));
-        ps.age[i] = if i % 50 == 0 { u32::MAX } else { i as u32 };
-    }
-    let col = |value: &mut dyn FnMut(usize) -> N| -> Vec<N> { (0..n).map(&mut *value).collect() };
-    let (mut fx, mut fy) = (col(&mut value), col(&mut value));
-    let mut sums = Sums {
-        heat: col(&mut value),
-        fx: col(&mut value),
-        fy: col(&mut value),
-    };
-    // Two particles of a block of small values, each saturating in one sum only: 40 in
-    // its field velocity plus the force (u + S f dt just above MAX), 41 in its temperature
-    // (alpha T + beta heat = 1.25 MAX).
-    for (i, t, heat, f, u) in [
-        (40, 0, 0, N::ONE, i32::MAX - 1),
-        (41, 1288490188, 1932735283, N::ZERO, 0),
-    ] {
-        (ps.x[i], ps.y[i], ps.vx[i], ps.vy[i]) = (N::ZERO, N::ZERO, N::ZERO, N::ZERO);
-        (ps.temp[i], ps.kind[i]) = (from_raw(t), kaen::scene::Kind::Flame);
-        (fx[i], fy[i], sums.heat[i]) = (from_raw(u), N::ZERO, from_raw(heat));
-        (sums.fx[i], sums.fy[i]) = (f, N::ZERO);
-    }
-    let mut blocks_saturated = false;
-    for case in 0..16 {
-        let inp = Inputs {
-            field: (case & 1 != 0).then_some((&fx[..], &fy[..])),
-            sums: Some(&sums),
-            heat: case & 2 != 0,
-            force: case & 4 != 0,
-        };
-        let age = case & 8 != 0;
-        let run = |k: Kernels| {
-            let mut q = ps.clone();
-            let ((), count) = kaen::num::sat::measure(|| {
-                advance(&mut q, &e.params.p, &e.params.motion, &inp, age, k)
-            });
-            (q, count)
-        };
-        let (want, count) = run(Kernels::scalar());
-        blocks_saturated |= count > 0;
-        for k in Kernels::available() {
-            let (got, got_count) = run(k);
-            assert_eq!(
-                got_count,
-                count,
-                "{} {k:?} case {case}: saturations",
-                N::NAME
-            );
-            for (name, a, b) in [
-                ("x", &got.x, &want.x),
-                ("y", &got.y, &want.y),
-                ("vx", &got.vx, &want.vx),
-                ("vy", &got.vy, &want.vy),
-                ("temp", &got.temp, &want.temp),
-            ] {
-                assert_eq!(a, b, "{} {k:?} case {case}: {name}", N::NAME);
-            }
-            assert_eq!(got.age, want.age, "{} {k:?} case {case}: age", N::NAME);
+        let mut ps = kaen::state::Particles::<N>::new();
+        for i in 0..n {
+            let kind = if i % 3 == 0 {
+                kaen::scene::Kind::Smoke
+            } else {
+                kaen::scene::Kind::Flame
+            };
+            let (x, y, t) = (value(i), value(i), value(i));
+            ps.push(i as u64, kind, x, y, t);
+            (ps.vx[i], ps.vy[i]) = (value(i), value(i));
+            ps.age[i] = if i % 50 == 0 { u32::MAX } else { i as u32 };
         }
+        let col =
+            |value: &mut dyn FnMut(usize) -> N| -> Vec<N> { (0..n).map(&mut *value).collect() };
+        let (mut fx, mut fy) = (col(&mut value), col(&mut value));
+        let mut sums = Sums {
+            heat: col(&mut value),
+            fx: col(&mut value),
+            fy: col(&mut value),
+        };
+        for &(i, t, heat, (f, g), u) in crafted {
+            (ps.x[i], ps.y[i], ps.vx[i], ps.vy[i]) = (N::ZERO, N::ZERO, N::ZERO, N::ZERO);
+            (ps.temp[i], ps.kind[i]) = (from_raw(t), kaen::scene::Kind::Flame);
+            (fx[i], fy[i], sums.heat[i]) = (from_raw(u), N::ZERO, from_raw(heat));
+            let one = |k: i64| {
+                if k < 0 {
+                    N::MAX.neg()
+                } else {
+                    N::ONE.mul_ratio(k, 1)
+                }
+            };
+            (sums.fx[i], sums.fy[i]) = (one(f), one(g));
+        }
+        let mut blocks_saturated = false;
+        for case in 0..16 {
+            let inp = Inputs {
+                field: (case & 1 != 0).then_some((&fx[..], &fy[..])),
+                sums: Some(&sums),
+                heat: case & 2 != 0,
+                force: case & 4 != 0,
+            };
+            let age = case & 8 != 0;
+            let run = |k: Kernels| {
+                let mut q = ps.clone();
+                let ((), count) = kaen::num::sat::measure(|| {
+                    advance(&mut q, &e.params.p, &e.params.motion, &inp, age, k)
+                });
+                (q, count)
+            };
+            let (want, count) = run(Kernels::scalar());
+            blocks_saturated |= count > 0;
+            for k in Kernels::available() {
+                let (got, got_count) = run(k);
+                let at = format!("{} {k:?} {constants:?} case {case}", N::NAME);
+                assert_eq!(got_count, count, "{at}: saturations");
+                for (name, a, b) in [
+                    ("x", &got.x, &want.x),
+                    ("y", &got.y, &want.y),
+                    ("vx", &got.vx, &want.vx),
+                    ("vy", &got.vy, &want.vy),
+                    ("temp", &got.temp, &want.temp),
+                ] {
+                    assert_eq!(a, b, "{at}: {name}");
+                }
+                assert_eq!(got.age, want.age, "{at}: age");
+            }
+        }
+        assert!(
+            blocks_saturated,
+            "no block saturated: the fallback went untested"
+        );
     }
-    assert!(
-        blocks_saturated,
-        "no block saturated: the fallback went untested"
-    );
-    let vector: Vec<_> = Kernels::available()
-        .into_iter()
-        .filter(|k| k.vector())
-        .collect();
-    if vector.is_empty() {
+    if !Kernels::available().iter().any(|k| k.vector()) {
         println!("SKIPPED (this CPU has no vector kernels): only the scalar motion ran");
     }
 }
