@@ -115,7 +115,8 @@ fn window(a: &[i64; 8], low: u32) -> [i64; 8] {
     let width = (1u64 << (low + 32)) - (1 << low);
     a.map(|x| match x {
         0 => 1 << low,
-        -1 => (1 << (low + 32)) - 1,
+        // In u64: at low = 31 the top end is 2^63 - 1, and 2^63 is not an i64.
+        -1 => ((1u64 << (low + 32)) - 1) as i64,
         x => ((1u64 << low) + x as u64 % width) as i64,
     })
 }
