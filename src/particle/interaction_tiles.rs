@@ -96,28 +96,72 @@ impl Cursors {
     fn window(&mut self, xs: &[i32], lo: i64, hi: i64) -> [(usize, usize); 3] {
         for r in 0..3 {
             let end = self.ends[r];
-            self.lo[r] = skip_while(xs, self.lo[r], end, |x| x < lo);
-            self.hi[r] = skip_while(xs, self.hi[r].max(self.lo[r]), end, |x| x <= hi);
+            self.lo[r] = skip_at_most(xs, self.lo[r], end, lo - 1);
+            self.hi[r] = skip_at_most(xs, self.hi[r].max(self.lo[r]), end, hi);
         }
         [0, 1, 2].map(|r| (self.lo[r], self.hi[r]))
     }
 }
 
-/// The first position from `at` up to `end` whose x fails `below` (a bound's test, which
-/// holds on a prefix of the sorted positions at..end): eight positions a test, counted
+/// The first position from `at` up to `end` whose x exceeds `bound` (the positions at..end
+/// are sorted, so those at most `bound` are a prefix): eight positions a test, counted
 /// without a branch (a cursor moves about seven positions a tile, and a branch per position
-/// missed at each stop).
+/// missed at each stop). The bound is brought into i32 first, so the eight tests are one
+/// vector compare of the raw x (compared as i64, each x was widened on its own: about 50
+/// instructions a test, by callgrind): a bound below every i32 holds for no x, one above
+/// every i32 is `i32::MAX`, which every x is at most.
 #[inline]
-fn skip_while(xs: &[i32], mut at: usize, end: usize, below: impl Fn(i64) -> bool) -> usize {
+fn skip_at_most(xs: &[i32], mut at: usize, end: usize, bound: i64) -> usize {
+    let Ok(b) = i32::try_from(bound.min(i32::MAX as i64)) else {
+        return at;
+    };
     while at + 8 <= end {
-        let n = xs[at..at + 8].iter().filter(|&&x| below(x as i64)).count();
+        let n = xs[at..at + 8].iter().filter(|&&x| x <= b).count();
         at += n;
         if n < 8 {
             return at;
         }
     }
-    while at < end && below(xs[at] as i64) {
+    while at < end && xs[at] <= b {
         at += 1;
     }
     at
+}
+
+#[cfg(test)]
+mod tests {
+    use super::skip_at_most;
+    use crate::rng::Stream;
+
+    /// `skip_at_most` is the plain scan for the first x above the bound, from every start,
+    /// for bounds inside, at and beyond the ends of i32 (where the bound is clamped).
+    #[test]
+    fn cursors_stop_at_the_first_x_above_the_bound() {
+        let mut rng = Stream::new(7, 11);
+        for len in [0usize, 1, 7, 8, 9, 16, 23, 40] {
+            let mut xs: Vec<i32> = (0..len).map(|_| rng.below(64) as i32 - 32).collect();
+            if len > 2 {
+                (xs[0], xs[len - 1]) = (i32::MIN, i32::MAX);
+            }
+            xs.sort_unstable();
+            let mut bounds: Vec<i64> = (-34..34).collect();
+            let (min, max) = (i32::MIN as i64, i32::MAX as i64);
+            bounds.extend([
+                min - 1,
+                min,
+                min + 1,
+                max - 1,
+                max,
+                max + 1,
+                i64::MIN,
+                i64::MAX,
+            ]);
+            for at in 0..=len {
+                for &b in &bounds {
+                    let want = (at..len).find(|&k| xs[k] as i64 > b).unwrap_or(len);
+                    assert_eq!(skip_at_most(&xs, at, len, b), want, "{xs:?} from {at}, {b}");
+                }
+            }
+        }
+    }
 }
