@@ -585,3 +585,152 @@ fn a_point_in_a_solid_cell_leaves_by_its_nearest_exposed_side() {
     cell_collision::<I16F16>();
     cell_collision::<I32F32>();
 }
+
+/// `collide` on a lone cell of 1/8 at (1, 1) in `pose` (from `old`), the point at (x, y)
+/// with velocity v: the hit, where it ends and its velocity.
+fn lone_cell_hit<N: Real>(
+    moved: Option<(f64, f64)>,
+    at: (f64, f64),
+    v: (f64, f64),
+) -> (kaen::fuel::collide::Hit, (f64, f64), (f64, f64)) {
+    use kaen::fuel::collide::collide;
+    let src = region(
+        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    )
+    .replace("cell = 0.1", "cell = 0.125");
+    let e = engine::<N>(&src);
+    let (p, s) = (&e.params.fuels[0], &e.world.fuels[0]);
+    let q = |v: f64| N::ratio((v * 4096.0).round() as i64, 4096);
+    let old = p.pose_at(0);
+    // The region moved by (dx, dy) in the step (of 1/50), or stayed.
+    let new = moved.map_or(old, |(dx, dy)| kaen::fuel::geometry::Pose {
+        x: old.x.add(q(dx)),
+        y: old.y.add(q(dy)),
+        ..old
+    });
+    let (mut px, mut py, mut vx, mut vy) = (q(at.0), q(at.1), q(v.0), q(v.1));
+    let prev = (q(0.5), q(0.5));
+    let h = collide(
+        p,
+        s,
+        &old,
+        &new,
+        &mut px,
+        &mut py,
+        Some((&mut vx, &mut vy)),
+        prev,
+        N::ratio(1, 50),
+    );
+    (h, (px.to_f64(), py.to_f64()), (vx.to_f64(), vy.to_f64()))
+}
+
+/// Out through each of a lone cell's four sides: the point mirrored through the nearest
+/// side, the velocity's component into that side reversed and the other kept; a component
+/// already leaving by that side is kept; at equal depths the first side of -x, +x, -y, +y
+/// is the way out.
+fn lone_cell_sides<N: Real>() {
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-4 && (a.1 - b.1).abs() < 1e-4;
+    // (point 1/32 inside a side, where it is mirrored to, the component into the side).
+    let sides = [
+        ((1.03125, 1.0625), (0.96875, 1.0625), (1.0, 0.0)),
+        ((1.09375, 1.0625), (1.15625, 1.0625), (-1.0, 0.0)),
+        ((1.0625, 1.03125), (1.0625, 0.96875), (0.0, 1.0)),
+        ((1.0625, 1.09375), (1.0625, 1.15625), (0.0, -1.0)),
+    ];
+    for (d, &(at, out, into)) in sides.iter().enumerate() {
+        // The other axis' component, which the side keeps.
+        let along = (into.1.abs() * 0.25, into.0.abs() * 0.375);
+        let v = (into.0 + along.0, into.1 + along.1);
+        let (h, p, w) = lone_cell_hit::<N>(None, at, v);
+        assert!(
+            matches!(h, kaen::fuel::collide::Hit::Cell(0)),
+            "{}: side {d}",
+            N::NAME
+        );
+        assert!(close(p, out), "{}: side {d}: {p:?}", N::NAME);
+        let reflected = (v.0 - 2.0 * into.0, v.1 - 2.0 * into.1);
+        assert!(
+            close(w, reflected),
+            "{}: side {d}: {w:?} for {v:?}",
+            N::NAME
+        );
+        // Leaving by that side already: kept.
+        let leaving = (-into.0 + along.0, -into.1 + along.1);
+        let (_, _, w) = lone_cell_hit::<N>(None, at, leaving);
+        assert!(
+            close(w, leaving),
+            "{}: side {d}: {w:?} for {leaving:?}",
+            N::NAME
+        );
+    }
+    // 1/32 from the left side and from the bottom alike: out by the left one.
+    let (_, p, _) = lone_cell_hit::<N>(None, (1.03125, 1.03125), (0.0, 0.0));
+    assert!(close(p, (0.96875, 1.03125)), "{}: {p:?}", N::NAME);
+    // 1/32 from the top and from the right alike: out by the right one.
+    let (_, p, _) = lone_cell_hit::<N>(None, (1.09375, 1.09375), (0.0, 0.0));
+    assert!(close(p, (1.15625, 1.09375)), "{}: {p:?}", N::NAME);
+}
+
+/// A region moving at u: the velocity is reflected relative to the region's material point,
+/// v' = u + R(v - u), so a particle at rest struck by the side moving into it leaves at 2 u,
+/// and one the side moves away from is left as it is.
+fn moving_cell_sides<N: Real>() {
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-3 && (a.1 - b.1).abs() < 1e-3;
+    // Moved by 0.01 in +x in a step of 1/50: u = (0.5, 0).
+    let moved = Some((0.01, 0.0));
+    // 1/32 inside the right side (which moves into the particle).
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.09375 + 0.01, 1.0625), (0.0, 0.25));
+    assert!(close(w, (1.0, 0.25)), "{}: {w:?}", N::NAME);
+    // 1/32 inside the left side (which moves away from it).
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + 0.01, 1.0625), (0.0, 0.25));
+    assert!(close(w, (0.0, 0.25)), "{}: {w:?}", N::NAME);
+    // Faster than the side and into it: reflected in the side's frame, 2 u - v.
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + 0.01, 1.0625), (1.5, 0.0));
+    assert!(close(w, (-0.5, 0.0)), "{}: {w:?}", N::NAME);
+}
+
+/// A lone cell of 1/8 holds the grid points strictly inside its square: none on a side,
+/// none beyond one.
+fn lone_cell_points<N: Real>() {
+    use kaen::fuel::NONE;
+    let src = region(
+        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    )
+    .replace("cell = 0.1", "cell = 0.125");
+    let e = engine::<N>(&src);
+    let p = &e.params.fuels[0];
+    let g = |v: f64| N::ratio((v * 64.0) as i64, 64);
+    let at = |x: f64, y: f64| p.cell_at(g(x), g(y));
+    assert_eq!(at(0.0625, 0.0625), 0, "{}", N::NAME);
+    assert_eq!(at(0.015625, 0.109375), 0, "{}", N::NAME);
+    for (x, y) in [
+        (0.0, 0.0625),
+        (0.0625, 0.0),
+        (0.125, 0.0625),
+        (0.0625, 0.125),
+    ] {
+        assert_eq!(at(x, y), NONE, "{}: ({x}, {y}) is on a side", N::NAME);
+    }
+    for (x, y) in [
+        (-0.0625, 0.0625),
+        (0.0625, -0.0625),
+        (0.1875, 0.0625),
+        (0.0625, 0.1875),
+    ] {
+        assert_eq!(at(x, y), NONE, "{}: ({x}, {y}) is outside", N::NAME);
+    }
+}
+
+#[test]
+fn a_lone_cell_reflects_the_velocity_into_the_side_it_leaves_by() {
+    lone_cell_points::<I16F16>();
+    lone_cell_points::<I32F32>();
+    lone_cell_sides::<I16F16>();
+    lone_cell_sides::<I32F32>();
+    moving_cell_sides::<I16F16>();
+    moving_cell_sides::<I32F32>();
+}

@@ -93,3 +93,54 @@ impl<N: Real> FuelP<N> {
         pose.to_world(self.g_ref, x.add(h), y.add(h))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::index;
+    use crate::num::{Real, I16F16, I24F8, I32F32};
+
+    /// The next value above g in the format (the fixed formats' EPS; f64's next float).
+    fn above<N: Real>(g: N) -> N {
+        let mut e = N::EPS;
+        while g.add(e) == g {
+            e = e.add(e);
+        }
+        g.add(e)
+    }
+
+    fn below<N: Real>(g: N) -> N {
+        above(g.neg()).neg()
+    }
+
+    /// `index` is k with k L <= g < (k+1) L for g on every grid line k L, and just below and
+    /// above it, whichever way g / L rounds; returns how often the rounded quotient's floor
+    /// was one too high and one too low (the two corrections).
+    fn edges<N: Real>(l: N) -> (usize, usize) {
+        let (mut high, mut low) = (0, 0);
+        for k in -200..200 {
+            let line = l.mul_ratio(k, 1);
+            for (g, want) in [(line, k), (above(line), k), (below(line), k - 1)] {
+                assert_eq!(index(g, l), want, "{}: g = {g:?}, L = {l:?}", N::NAME);
+                let floor = g.div(l).floor_i64();
+                high += (floor > want) as usize;
+                low += (floor < want) as usize;
+            }
+        }
+        (high, low)
+    }
+
+    #[test]
+    fn cells_are_found_exactly_at_their_edges() {
+        let mut fixes = (0, 0);
+        let mut add = |(h, l): (usize, usize)| fixes = (fixes.0 + h, fixes.1 + l);
+        for (p, q) in [(1, 10), (1, 8), (3, 10), (5, 2), (33, 10), (7, 1)] {
+            add(edges(I16F16::ratio(p, q)));
+            add(edges(I24F8::ratio(p, q)));
+            add(edges(I32F32::ratio(p, q)));
+            add(edges(f64::ratio(p, q)));
+        }
+        // Both corrections were needed somewhere (a quotient rounded up to the next line for
+        // cells above 2 in I16F16; f64's quotients either way), so both were tested.
+        assert!(fixes.0 > 0 && fixes.1 > 0, "{fixes:?}");
+    }
+}
