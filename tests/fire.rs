@@ -520,18 +520,24 @@ fn burning_cells_emit_just_outside_their_exposed_sides() {
     cell_emission::<I32F32>();
 }
 
+/// A region of cells of 1/8 from (1, 1) in the shape of `mask` that neither heats, loses
+/// nor conducts (for the geometry of collisions).
+fn inert_eighths(mask: &str) -> String {
+    region(
+        &format!("mask = {mask}\nx = 1.0\ny = 1.0"),
+        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
+        "",
+    )
+    .replace("cell = 0.1", "cell = 0.125")
+}
+
 /// A point inside a solid cell is mirrored out through the cell's nearest exposed side and
 /// its velocity into that side reversed; a side shared with another solid cell is never the
 /// way out; a cell solid on all four sides sends the point back where it started.
 fn cell_collision<N: Real>() {
     use kaen::fuel::collide::{collide, Hit};
     // Cells of 1/8 from (1, 1): a row of three, and a plus around (1.25, 1.25).
-    let src = region(
-        "mask = [\".#.\", \"###\", \".#.\"]\nx = 1.0\ny = 1.0",
-        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
-        "",
-    )
-    .replace("cell = 0.1", "cell = 0.125");
+    let src = inert_eighths("[\".#.\", \"###\", \".#.\"]");
     let e = engine::<N>(&src);
     let (p, s) = (&e.params.fuels[0], &e.world.fuels[0]);
     let pose = p.pose_at(0);
@@ -594,12 +600,7 @@ fn lone_cell_hit<N: Real>(
     v: (f64, f64),
 ) -> (kaen::fuel::collide::Hit, (f64, f64), (f64, f64)) {
     use kaen::fuel::collide::collide;
-    let src = region(
-        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
-        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
-        "",
-    )
-    .replace("cell = 0.1", "cell = 0.125");
+    let src = inert_eighths("[\"#\"]");
     let e = engine::<N>(&src);
     let (p, s) = (&e.params.fuels[0], &e.world.fuels[0]);
     let q = |v: f64| N::ratio((v * 4096.0).round() as i64, 4096);
@@ -695,12 +696,7 @@ fn moving_cell_sides<N: Real>() {
 /// none beyond one.
 fn lone_cell_points<N: Real>() {
     use kaen::fuel::NONE;
-    let src = region(
-        "mask = [\"#\"]\nx = 1.0\ny = 1.0",
-        "C_s = 0.0\nh = 0.0\nlambda = 0.0\nc_v = 1.0",
-        "",
-    )
-    .replace("cell = 0.1", "cell = 0.125");
+    let src = inert_eighths("[\"#\"]");
     let e = engine::<N>(&src);
     let p = &e.params.fuels[0];
     let g = |v: f64| N::ratio((v * 64.0) as i64, 64);
