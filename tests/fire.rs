@@ -592,8 +592,8 @@ fn a_point_in_a_solid_cell_leaves_by_its_nearest_exposed_side() {
     cell_collision::<I32F32>();
 }
 
-/// `collide` on a lone cell of 1/8 at (1, 1) in `pose` (from `old`), the point at (x, y)
-/// with velocity v: the hit, where it ends and its velocity.
+/// `collide` on a lone cell of 1/8 at (1, 1), at rest or `moved` by (dx, dy) in the step, the
+/// point at `at` with velocity v: the hit, where it ends and its velocity.
 fn lone_cell_hit<N: Real>(
     moved: Option<(f64, f64)>,
     at: (f64, f64),
@@ -678,18 +678,27 @@ fn lone_cell_sides<N: Real>() {
 /// v' = u + R(v - u), so a particle at rest struck by the side moving into it leaves at 2 u,
 /// and one the side moves away from is left as it is.
 fn moving_cell_sides<N: Real>() {
-    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-3 && (a.1 - b.1).abs() < 1e-3;
-    // Moved by 0.01 in +x in a step of 1/50: u = (0.5, 0).
-    let moved = Some((0.01, 0.0));
-    // 1/32 inside the right side (which moves into the particle).
-    let (_, _, w) = lone_cell_hit::<N>(moved, (1.09375 + 0.01, 1.0625), (0.0, 0.25));
-    assert!(close(w, (1.0, 0.25)), "{}: {w:?}", N::NAME);
-    // 1/32 inside the left side (which moves away from it).
-    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + 0.01, 1.0625), (0.0, 0.25));
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 2e-4 && (a.1 - b.1).abs() < 2e-4;
+    // Moved by 1/128 (exact in every format) in a step of dt: u = 1/128 / dt, with dt as the
+    // format holds 1/50.
+    let d = 0.0078125;
+    let u = d / N::ratio(1, 50).to_f64();
+    let moved = Some((d, 0.0));
+    // 1/32 inside the right side (which moves into the particle): 2 u - v.
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.09375 + d, 1.0625), (0.0, 0.25));
+    assert!(close(w, (2.0 * u, 0.25)), "{}: {w:?}", N::NAME);
+    // 1/32 inside the left side (which moves away from it): kept.
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + d, 1.0625), (0.0, 0.25));
     assert!(close(w, (0.0, 0.25)), "{}: {w:?}", N::NAME);
     // Faster than the side and into it: reflected in the side's frame, 2 u - v.
-    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + 0.01, 1.0625), (1.5, 0.0));
-    assert!(close(w, (-0.5, 0.0)), "{}: {w:?}", N::NAME);
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.03125 + d, 1.0625), (1.5, 0.0));
+    assert!(close(w, (2.0 * u - 1.5, 0.0)), "{}: {w:?}", N::NAME);
+    // Moving in +y: the top side strikes a particle at rest, the bottom one leaves it.
+    let moved = Some((0.0, d));
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.0625, 1.09375 + d), (0.25, 0.0));
+    assert!(close(w, (0.25, 2.0 * u)), "{}: {w:?}", N::NAME);
+    let (_, _, w) = lone_cell_hit::<N>(moved, (1.0625, 1.03125 + d), (0.25, 0.0));
+    assert!(close(w, (0.25, 0.0)), "{}: {w:?}", N::NAME);
 }
 
 /// A lone cell of 1/8 holds the grid points strictly inside its square: none on a side,

@@ -99,7 +99,8 @@ mod tests {
     use super::index;
     use crate::num::{Real, I16F16, I24F8, I32F32};
 
-    /// The next value above g in the format (the fixed formats' EPS; f64's next float).
+    /// A value just above g: g + EPS in the fixed formats; in f64 the first of g + EPS 2^k above
+    /// g (a few ulps up, or 2^-52 at 0).
     fn above<N: Real>(g: N) -> N {
         let mut e = N::EPS;
         while g.add(e) == g {

@@ -96,7 +96,7 @@ impl Cursors {
     fn window(&mut self, xs: &[i32], lo: i64, hi: i64) -> [(usize, usize); 3] {
         for r in 0..3 {
             let end = self.ends[r];
-            self.lo[r] = skip_at_most(xs, self.lo[r], end, lo - 1);
+            self.lo[r] = skip_at_most(xs, self.lo[r], end, lo.saturating_sub(1));
             self.hi[r] = skip_at_most(xs, self.hi[r].max(self.lo[r]), end, hi);
         }
         [0, 1, 2].map(|r| (self.lo[r], self.hi[r]))
@@ -106,8 +106,8 @@ impl Cursors {
 /// The first position from `at` up to `end` whose x exceeds `bound` (the positions at..end
 /// are sorted, so those at most `bound` are a prefix): eight positions a test, counted
 /// without a branch (a cursor moves about seven positions a tile, and a branch per position
-/// missed at each stop). The bound is brought into i32 first, so the eight tests are one
-/// vector compare of the raw x (compared as i64, each x was widened on its own: about 50
+/// missed at each stop). The bound is brought into i32 first, so the eight tests are two
+/// four-lane compares (SSE2) and a mask on the raw x (compared as i64, each x was widened on its own: about 50
 /// instructions a test, by callgrind): a bound below every i32 holds for no x, one above
 /// every i32 is `i32::MAX`, which every x is at most.
 #[inline]
