@@ -41,7 +41,7 @@ RULE_TESTS=(
   --lib
   --test equations --test rules --test emission --test obstacles --test fire
   --test eq14_exact --test stability --test passes --test numbers --test constants --test motion
-  --test vector_kernels
+  --test vector_kernels --test mirror
 )
 
 args=()

@@ -162,7 +162,7 @@ fn draw_over_time(dir: &Path, s: &Series) -> Result<(), String> {
         Chart {
             title: "Particle temperature (eq. 8)".into(),
             x_label: "time (s)".into(),
-            y_label: "T (scene units; sources emit T0)".into(),
+            y_label: "T (dimensionless; sources emit T0)".into(),
             series: vec![
                 Line::line("max", zip(&s.time, &s.tmax)).color(0),
                 Line::line("mean", zip(&s.time, &s.tmean)).color(3),
@@ -288,7 +288,7 @@ fn draw_temperature_hist(dir: &Path, temps: &[f64], nb: usize) -> Result<(), Str
         "temperature_hist.png",
         Chart {
             title: "Particle temperatures at the last step".into(),
-            x_label: "T (scene units)".into(),
+            x_label: "T (dimensionless)".into(),
             y_label: "particles".into(),
             bars: Some(Bars {
                 name: format!("{} particles", temps.len()),
@@ -441,7 +441,7 @@ fn draw_particle_traces(dir: &Path, dt: f64, alpha: f64, traces: &Traces) -> Res
             Chart {
                 title: format!("Particle {id} ({}): temperature", tr.kind.name()),
                 x_label: "age (s)".into(),
-                y_label: "T (scene units)".into(),
+                y_label: "T (dimensionless)".into(),
                 series: vec![
                     Line::line("engine", sim),
                     Line::closed_form("isolated: T0 alpha^n", cf),

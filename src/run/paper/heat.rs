@@ -97,7 +97,7 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let mut chart = Chart {
         title: "cell temperatures: engine against exact eq. (14)".into(),
         x_label: "time (s)".into(),
-        y_label: "cell T (scene units)".into(),
+        y_label: "cell T (dimensionless, as T0)".into(),
         residual: Some(Axis {
             label: "engine - exact (ulp)".into(),
             series: (0..n)

@@ -23,7 +23,7 @@ pub fn entries() -> Vec<Entry> {
                       with it elastically, the obstacle having infinite mass. Drawn: a box swept \
                       through a rising plume; (a) the particles with the box, each displaced one \
                       joined by a line to where it is in (b), the control run of the same scene \
-                      without the box; (c) how far the particles are displaced over time.",
+                      without the box; right, how far the particles are displaced over time.",
             equation: "collisions in the obstacle's frame (docs/method.md section 3.7): no particle ends a step inside",
             make: typed!(fig11),
         },
@@ -31,9 +31,10 @@ pub fn entries() -> Vec<Entry> {
             name: "fig13_pot",
             scenes: &["pot_moving.toml"],
             title: "results: a moving obstacle",
-            caption: "The paper's figure 13: a pot moved through a flame. Frames of the scene \
-                      with the pot (top) and of the control without it (bottom) at two times, and \
-                      the displacement of the particles the pot pushed.",
+            caption: "The paper's figure 13: an obstacle moving through a flame, here a pot \
+                      carried across the fire's upper half. Frames of the scene with the pot (top) \
+                      and of the control without it (bottom) at two times, and the displacement of \
+                      the particles the pot pushed.",
             equation: "collisions in the obstacle's frame: no particle ends a step inside",
             make: typed!(fig13),
         },
@@ -185,10 +186,18 @@ fn inside_deviation(m: &Measured) -> Deviation {
 fn push_fact(pair: &Pair<impl Real>, m: &Measured) -> String {
     let (mean, max, moved) = displacement(&pair.matched(), FLOOR);
     let all = pair.matched().len();
+    let (peak_t, peak) = m
+        .max
+        .iter()
+        .copied()
+        .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
     format!(
         "after {} steps the obstacle has moved {:.2} units; {moved} of {all} particles alive in both runs are displaced \
-         by more than {FLOOR} (mean {mean:.3}, largest {max:.3} units). Eq. (7) gives a particle no inertia: its velocity is the field's \
-         again a step after a collision, so the obstacle moves particles only while it touches them and none is flung ahead.",
+         by more than {FLOOR} (mean {mean:.3}, largest {max:.3} units). The largest displacement of any step was {peak:.3} \
+         units, at {peak_t:.2} s: particles the obstacle carries ahead of it travel with it. Only particles alive in both \
+         runs are compared, so the largest falls as those leave the domain or die. Eq. (7) gives a particle no inertia: \
+         its velocity is the field's again a step after a collision, so the obstacle moves particles only while it \
+         touches them and none is flung on beyond it.",
         pair.with.world.step, m.travel
     )
 }
