@@ -313,7 +313,7 @@ fn life<N: Real>(cx: &Ctx, quick_steps: u64, what: &str) -> Result<Made, RunErro
         let d = death_speed.exact().to_f64().unwrap_or(f64::NAN);
         speed
             .series
-            .push(Series::closed_form("death speed", vec![(t0, d), (t1, d)]));
+            .push(Series::reference("death speed", vec![(t0, d), (t1, d)]));
     }
     let cf: Vec<(f64, f64)> = tr
         .points

@@ -2,7 +2,7 @@
 //! series of another size, a residual panel below, vertical marks, a note; the legend goes
 //! in the corner where the data leaves the most room.
 
-use super::{err, tick, Draw, CLOSED_FORM, COLORS};
+use super::{err, tick, Draw, CLOSED_FORM, COLORS, REFERENCE};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -12,8 +12,11 @@ use plotters::prelude::*;
 pub enum Style {
     /// A simulated series: a solid line.
     Line,
-    /// A closed form: a thin dashed dark line.
+    /// A closed form: a thin dashed dark line, drawn over the simulated series so that it
+    /// shows where they follow it.
     ClosedForm,
+    /// A reference level (a threshold, not an equation's curve): a thin dotted grey line.
+    Reference,
     /// Markers only.
     Points,
     /// Vertical intervals: the points taken in pairs (x, lo), (x, hi) (error bars).
@@ -41,6 +44,12 @@ impl Series {
     pub fn closed_form(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
         Series {
             style: Style::ClosedForm,
+            ..Series::line(name, points)
+        }
+    }
+    pub fn reference(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            style: Style::Reference,
             ..Series::line(name, points)
         }
     }
@@ -234,6 +243,7 @@ impl Chart {
 fn color_of(s: &Series, i: usize) -> RGBColor {
     match s.style {
         Style::ClosedForm => CLOSED_FORM,
+        Style::Reference => REFERENCE,
         _ => COLORS[s.color.unwrap_or(i) % COLORS.len()],
     }
 }
@@ -241,7 +251,13 @@ fn color_of(s: &Series, i: usize) -> RGBColor {
 /// Draws `series` into a chart context whose coordinates take f64 pairs.
 macro_rules! draw_series {
     ($chart:expr, $series:expr, $logx:expr, $logy:expr, $first:expr) => {{
-        for (i, s) in $series.iter().enumerate() {
+        // Closed forms last, over the series that follow them (a palette index stays the
+        // series' position).
+        let closed = |s: &Series| s.style == Style::ClosedForm;
+        let ordered = ($series.iter().enumerate())
+            .filter(|(_, s)| !closed(s))
+            .chain($series.iter().enumerate().filter(|(_, s)| closed(s)));
+        for (i, s) in ordered {
             let col = color_of(s, i + $first);
             let pts: Vec<(f64, f64)> = s
                 .points
@@ -256,6 +272,9 @@ macro_rules! draw_series {
                     .map_err(err)?,
                 Style::ClosedForm => $chart
                     .draw_series(DashedLineSeries::new(pts, 6, 4, col.stroke_width(1)))
+                    .map_err(err)?,
+                Style::Reference => $chart
+                    .draw_series(DashedLineSeries::new(pts, 2, 4, col.stroke_width(1)))
                     .map_err(err)?,
                 Style::Points => $chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, col.filled())))
@@ -276,6 +295,9 @@ macro_rules! draw_series {
                             Style::Points => Circle::new((x + 9, y), 4, col.filled()).into_dyn(),
                             Style::ClosedForm => {
                                 DashedPathElement::new(seg, 5, 3, col.stroke_width(1)).into_dyn()
+                            }
+                            Style::Reference => {
+                                DashedPathElement::new(seg, 2, 3, col.stroke_width(1)).into_dyn()
                             }
                             Style::Line => PathElement::new(seg, col.stroke_width(2)).into_dyn(),
                             Style::Interval => PathElement::new(

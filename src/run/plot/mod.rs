@@ -28,6 +28,8 @@ pub const COLORS: [RGBColor; 8] = [
     RGBColor(220, 60, 150),
 ];
 pub const CLOSED_FORM: RGBColor = RGBColor(40, 40, 40);
+/// Reference levels (thresholds): lighter than the closed forms, so the two never look alike.
+pub const REFERENCE: RGBColor = RGBColor(130, 130, 130);
 
 fn register_font() {
     REGISTER.call_once(|| {
