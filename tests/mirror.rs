@@ -127,6 +127,18 @@ fn same_vortices<N: Real>(a: &Engine<N>, b: &Engine<N>, w: N, at: &dyn Fn(&str) 
             "{}",
             at(&format!("vortex {i}: (x, y, R, v_R, gamma, sign, age)"))
         );
+        assert!(
+            v.id[i] == u.id[i]
+                && v.phase[i] == u.phase[i]
+                && v.v_max[i] == u.v_max[i]
+                && v.growth_steps[i] == u.growth_steps[i]
+                && v.decay_step[i] == u.decay_step[i]
+                && v.death_speed[i] == u.death_speed[i],
+            "{}",
+            at(&format!(
+                "vortex {i}: id, phase or life-cycle constants differ"
+            ))
+        );
     }
 }
 

@@ -144,6 +144,68 @@ fn grid_equals_brute_force<N: Real>() {
     );
 }
 
+/// `grid_sums` leaves out candidates more than a cell apart in x only where that changes no
+/// bit: over a grid whose cells are smaller than D or D1 (a grid sized for another range)
+/// it equals the plain pass over the same grid's candidates, heat and force alone or both.
+/// Over the grid the engine sizes (for max(D, D1)) the cut applies, and over cells of D/2,
+/// narrower than either range, it does not.
+fn trimming_changes_nothing_at_any_cell_size<N: Real>() {
+    let mut e = engine::<N>(&experiment("campfire"));
+    for _ in 0..40 {
+        e.step();
+    }
+    let (ps, p) = (&e.world.particles, &e.params.p);
+    let (d, d1) = (p.c.d, p.c.d1);
+    assert!(d1 > d, "the test needs D1 > D");
+    for range in [d.max(d1), d, d.mul_ratio(1, 2)] {
+        let mut grid = kaen::grid::Grid::new();
+        grid.configure(range, e.params.domain.width, e.params.domain.height);
+        grid.build(&ps.x, &ps.y);
+        for (heat, force) in [(true, true), (true, false), (false, true)] {
+            let want = Wanted { heat, force };
+            let mut plain = Sums::new();
+            neighbour_sums(ps, &grid, p, want, &mut plain);
+            let (mut sorted, mut got) = (kaen::particle::interaction::Sorted::new(), Sums::new());
+            kaen::particle::interaction::grid_sums(
+                ps,
+                &grid,
+                p,
+                want,
+                e.kernels,
+                &mut sorted,
+                &mut got,
+            );
+            let at = format!(
+                "{} range {} heat {heat} force {force}",
+                N::NAME,
+                range.to_f64()
+            );
+            if range == d.max(d1) {
+                assert!(sorted.cut(), "{at}: the cut applies");
+            } else if range < d {
+                assert!(!sorted.cut(), "{at}: the cut does not apply");
+            }
+            assert_eq!(got.heat, plain.heat, "{at}: heat");
+            assert_eq!(got.fx, plain.fx, "{at}: fx");
+            assert_eq!(got.fy, plain.fy, "{at}: fy");
+            assert!(
+                plain.fx.iter().chain(&plain.heat).any(|v| *v != N::ZERO),
+                "{at}"
+            );
+        }
+    }
+}
+
+#[test]
+fn trimming_changes_nothing_at_any_cell_size_i16f16() {
+    trimming_changes_nothing_at_any_cell_size::<I16F16>();
+}
+
+#[test]
+fn trimming_changes_nothing_at_any_cell_size_i32f32() {
+    trimming_changes_nothing_at_any_cell_size::<I32F32>();
+}
+
 #[test]
 fn grid_equals_brute_force_i16f16() {
     grid_equals_brute_force::<I16F16>();

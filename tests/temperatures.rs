@@ -110,8 +110,9 @@ fn temperatures_stay_bounded_and_flames_end_in_the_domain() {
 /// Above a flame source the flame cools as it rises: the mean temperature of the height
 /// bins that hold a real share of the flame (2 % or more) falls bin by bin (within 0.03)
 /// and ends well below where it starts. Not `pot_moving`: from step 200 its pot crosses the
-/// flame and carries flames up with it faster than they rise (figure 13), hotter at a
-/// height than the plume's own; the standing `pot` is here.
+/// flame and drags a sheet of it out of the heart into its wake, where it rises still hot
+/// (figure 13), so over its run the upper bins are hotter than the plume's own; the
+/// standing `pot` is here.
 #[test]
 fn flames_cool_as_they_rise() {
     for name in ["campfire", "smoky", "pot", "campfire_100k"] {

@@ -158,7 +158,8 @@ mod tests {
         assert_eq!(one(&[0, 213, 2], 3), '.'); // 1280
         assert_eq!(one(&[1, 212, 4], 3), '#'); // 1279
         assert_eq!(one(&[2, 212, 2], 3), '.'); // 1280
-                                               // Grey: the sample itself.
+
+        // Grey: the sample itself.
         assert_eq!(one(&[127], 1), '#');
         assert_eq!(one(&[128], 1), '.');
         // Alpha: opaque from 128; a transparent dark pixel is not fuel.
@@ -175,7 +176,9 @@ mod tests {
         assert_eq!(row(&[0, 0, 0, 255, 255, 255, 9, 9, 9], 3), "#.#");
     }
 
-    /// Every colour type and depth the decoder expands, each pixel in its row and column.
+    /// Each colour type (grey, grey and alpha, RGB, RGBA, a palette) at 8 bits, grey and RGBA
+    /// at 16, each pixel in its row and column. (Not tried: 1, 2 and 4 bits, 16-bit grey and
+    /// alpha or RGB, transparency chunks.)
     #[test]
     fn every_kind_of_png_gives_its_pixels_row_by_row() {
         let d = folder("kinds");
@@ -240,7 +243,7 @@ mod tests {
     }
 
     /// Up to 4096 pixels each way is taken (a 16-bit RGBA row of 4096 among them); one
-    /// more either way is refused before its pixels are read.
+    /// more either way is refused with the size message.
     #[test]
     fn pictures_up_to_the_size_limit_are_taken() {
         let d = folder("size");

@@ -197,6 +197,7 @@ pub struct Sorted<N: Real> {
     windows: Vec<Window<N>>,
     total: Vec<[N::Acc; 3]>,
     layout: Layout,
+    cut: bool,
 }
 
 /// How the last `grid_sums` went over the pairs.
@@ -226,6 +227,7 @@ impl<N: Real> Sorted<N> {
             windows: Vec::new(),
             total: Vec::new(),
             layout: Layout::default(),
+            cut: false,
         }
     }
 
@@ -233,6 +235,12 @@ impl<N: Real> Sorted<N> {
     /// benchmarks).
     pub fn layout(&self) -> Layout {
         self.layout
+    }
+
+    /// Whether the last pass cut its runs to the candidates within a cell's width in x
+    /// (`trim_width`; the same sums either way; for tests).
+    pub fn cut(&self) -> bool {
+        self.cut
     }
 }
 
@@ -356,6 +364,7 @@ pub fn grid_sums<N: Real>(
         vector: vector_consts(kernels, k, want, xs, ys, ts),
         trim: trim_width(grid, k, want, xs, ys),
     };
+    sorted.cut = pass.trim.is_some();
     let tiles = pass.vector.as_ref().filter(|v| v.tiles_apply());
     sorted.layout = match (tiles, pass.trim) {
         (Some(v), Some(w)) => {
@@ -548,8 +557,10 @@ impl<N: Real> Sorted<N> {
 
 /// The width in x beyond which a candidate may be left out of a run, where that changes
 /// nothing: every such pair adds exact zeros (s and s1 >= 1 from a cell's width on, checked
-/// with a margin of 1/64 for the f64 reference's rounded offsets; the kernels depend on d²,
-/// monotonic in |dx|) and the scalar rules would count no saturation for it (no point is
+/// with a margin of 1/128 for the f64 reference's rounded offsets: within the grid's own
+/// margin of 1/64 of the range, so a grid sized for the range passes in every format, where
+/// 1/64 here failed but for small ranges in I16F16; the kernels depend on d², monotonic in
+/// |dx|) and the scalar rules would count no saturation for it (no point is
 /// off the grid, so points of adjacent cells lie within two cells in x and y, where s and s1
 /// do not saturate, checked at three cells; the offsets cannot saturate either). `None`
 /// where that cannot be shown: then every candidate is visited.
@@ -568,7 +579,7 @@ fn trim_width<N: Real>(
     }
     // These probes are not rules of the simulation: their saturations are not counted.
     let (ok, _) = sat::isolate(|| {
-        let probe = w.sub(w.mul_ratio(1, 64));
+        let probe = w.sub(w.mul_ratio(1, 128));
         let three = w.mul_ratio(3, 1);
         let fine = |inv: N| {
             scaled_dist2(probe, N::ZERO, inv) >= N::ONE && scaled_dist2(three, three, inv) < N::MAX

@@ -191,13 +191,19 @@ fn push_fact(pair: &Pair<impl Real>, m: &Measured) -> String {
         .iter()
         .copied()
         .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    // Said only where it happened: the peak before the last step.
+    let falls = if peak > max {
+        " Only particles alive in both runs are compared, so the largest falls as those it \
+         carried leave the domain or die."
+    } else {
+        ""
+    };
     format!(
         "after {} steps the obstacle has moved {:.2} units; {moved} of {all} particles alive in both runs are displaced \
          by more than {FLOOR} (mean {mean:.3}, largest {max:.3} units). The largest displacement of any step was {peak:.3} \
-         units, at {peak_t:.2} s: particles the obstacle carries ahead of it travel with it. Only particles alive in both \
-         runs are compared, so the largest falls as those leave the domain or die. Eq. (7) gives a particle no inertia: \
-         its velocity is the field's again a step after a collision, so the obstacle moves particles only while it \
-         touches them and none is flung on beyond it.",
+         units, at {peak_t:.2} s: particles the obstacle carries ahead of it travel with it.{falls} Eq. (7) gives a \
+         particle no inertia: its velocity is the field's again a step after a collision, so the obstacle moves \
+         particles only while it touches them and none is flung on beyond it.",
         pair.with.world.step, m.travel
     )
 }
