@@ -47,6 +47,38 @@ pub fn tip_change(a: &[Option<usize>], b: &[Option<usize>]) -> f64 {
     d.iter().sum::<f64>() / d.len().max(1) as f64
 }
 
+/// How high the flame keeps its base width, in base widths: the rows from its lowest lit
+/// row up to where its width (lit pixels in a row, the mean over 5 rows) first falls below
+/// 4/5 of its base width (the widest such mean in its lowest fifth), over that base width.
+/// A block pushed straight up keeps it to its flat top (its height over its width, above 1
+/// for a column); the paper's tongues, whose thin edges cool and end first (eq. (8), rule
+/// (3)), narrow from near their base: a triangle gives a fifth of its height.
+pub fn straight_sides(m: &[bool], w: usize) -> f64 {
+    // Rows from the bottom of the frame up, from the lowest lit row to the highest.
+    let mut counts: Vec<usize> = m
+        .chunks(w)
+        .rev()
+        .map(|row| row.iter().filter(|&&v| v).count())
+        .skip_while(|&c| c == 0)
+        .collect();
+    while counts.last() == Some(&0) {
+        counts.pop();
+    }
+    let n = counts.len();
+    let width = |at: usize| {
+        let rows = &counts[at.saturating_sub(2)..(at + 3).min(n)];
+        rows.iter().sum::<usize>() as f64 / rows.len() as f64
+    };
+    let Some(base) = (0..n.div_ceil(5)).map(width).reduce(f64::max) else {
+        return 0.0;
+    };
+    let from = (0..n).find(|&y| width(y) == base).unwrap_or(0);
+    let kept = (from..n)
+        .find(|&y| width(y) * 5.0 < base * 4.0)
+        .unwrap_or(n);
+    kept as f64 / base
+}
+
 /// Colour classes of a pixel.
 fn yellow_white(c: &[u8]) -> bool {
     c[0] >= 230 && c[1] >= 170
@@ -153,6 +185,7 @@ pub struct Look {
     pub smoke_piece: f64,
     pub smoke_lit: usize,
     pub tops: Vec<Option<usize>>,
+    pub straight_sides: f64,
 }
 
 /// The look of a frame from its parts; colours are judged on the flame's own light
@@ -170,6 +203,7 @@ pub fn look(p: &Parts, flame_rgb: &[u8], w: usize) -> Look {
         smoke_piece: largest_piece(&sm, w),
         smoke_lit: sm.iter().filter(|&&v| v).count(),
         tops: tops(&fm, w),
+        straight_sides: straight_sides(&fm, w),
     }
 }
 
@@ -184,6 +218,30 @@ mod tests {
         assert_eq!(filled_fraction(&block, w), (1.0, 10));
         let dashes: Vec<bool> = (0..100).map(|i| i % w == 2 || i % w == 7).collect();
         assert!(filled_fraction(&dashes, w).0 < 0.4);
+    }
+
+    #[test]
+    fn a_block_keeps_its_width_and_a_triangle_does_not() {
+        let (w, h) = (40usize, 60usize);
+        // A block 20 wide and 60 tall, 5 empty rows above and below.
+        let block: Vec<bool> = (0..w * (h + 10))
+            .map(|i| (5..h + 5).contains(&(i / w)) && (10..30).contains(&(i % w)))
+            .collect();
+        assert!((straight_sides(&block, w) - 3.0).abs() < 1e-12);
+        // A triangle, base 40 at the bottom row, apex at the top; 10 empty rows above.
+        let tri: Vec<bool> = (0..w * (h + 10))
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let half = (y.saturating_sub(10) * w) / (2 * h);
+                y >= 10 && x + half >= w / 2 && x < w / 2 + half
+            })
+            .collect();
+        let t = straight_sides(&tri, w);
+        assert!(
+            (0.25..0.4).contains(&t),
+            "a triangle keeps its width {t} base widths"
+        );
+        assert_eq!(straight_sides(&vec![false; w * h], w), 0.0);
     }
 
     #[test]
