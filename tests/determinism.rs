@@ -15,13 +15,15 @@ fn scenes() -> Vec<String> {
     experiment_names()
 }
 
-/// The speed scene grows to 10^5 particles: its golden hash is taken early (about 3*10^4),
-/// which keeps the debug-build check in CI short.
-const SHORT: &[(&str, u64)] = &[("campfire_100k", 20)];
+/// Scenes whose golden hash is taken at another step. The speed scene grows to 10^5
+/// particles: its hash is taken early (about 3*10^4), which keeps the debug-build check in CI
+/// short. The moving pot reaches the flame at about step 205: its hash is taken after it has
+/// crossed it, so that its collisions with particles are in the hash.
+const STEPS: &[(&str, u64)] = &[("campfire_100k", 20), ("pot_moving", 260)];
 
 fn golden_scene(name: &str, numeric: Numeric) -> Scene {
     let mut sc = experiment_scene(name);
-    let steps = SHORT
+    let steps = STEPS
         .iter()
         .find(|(n, _)| *n == name)
         .map_or(GOLDEN_STEPS, |s| s.1);

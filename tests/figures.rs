@@ -31,7 +31,7 @@ fn figures(out: &Path, quick: bool) {
 /// (in the unit deviations.csv gives; I16F16's unit in the last place is 2^-16).
 const CAPS: &[(&str, f64)] = &[
     ("births", 0.3),
-    ("campfire", 0.5),
+    ("campfire", 1.0), // the straight height of the flame's sides, in base widths
     ("fig01_field", 1e-2),
     ("fig02_rankine", 1e-4),
     ("fig03_growth", 2e-3),

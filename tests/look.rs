@@ -62,11 +62,18 @@ fn a_campfire_is_a_body_of_flame_whose_tips_move() {
     });
     for (l, smoke) in &looks {
         println!(
-            "filled {:.3}, rows {}, heart {:.2}, edge {:.2}, smoke px {smoke}",
-            l.filled, l.rows, l.heart_yellow, l.edge_red
+            "filled {:.3}, rows {}, heart {:.2}, edge {:.2}, straight {:.2}, smoke px {smoke}",
+            l.filled, l.rows, l.heart_yellow, l.edge_red, l.straight_sides
         );
         assert!(l.filled > 0.9, "{} of the outline lit", l.filled);
         assert!(l.rows > 100, "the flame is {} rows tall", l.rows);
+        // Tongues, not a column: the edges cool and end below the heart (eq. (8), rule 3'),
+        // so the flame narrows within a base width of its base.
+        assert!(
+            l.straight_sides < 1.0,
+            "the flame keeps its base width for {:.2} base widths",
+            l.straight_sides
+        );
         assert!(*smoke > 2000, "{smoke} smoke pixels");
     }
     for w in looks.windows(2) {

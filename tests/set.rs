@@ -107,7 +107,7 @@ fn bad_sets_are_one_line_naming_the_set() {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/campfire.toml");
     for (set, words) in [
         ("source[0].rate=-1", "--set source[0].rate=-1: key `source[0].rate`: -1 must lie in [0, 1000000]"),
-        ("source[5].rate=3", "--set source[5].rate=3: key `source[5].rate`: `source` has 2 entries (numbered from 0)"),
+        ("source[5].rate=3", "--set source[5].rate=3: key `source[5].rate`: `source` has 4 entries (numbered from 0)"),
         ("obstacle[0].x=1", "key `obstacle[0].x`: the scene has no `[[obstacle]]`: --set changes an entry, it cannot add one"),
         ("domain[0].width=1", "key `domain[0].width`: `domain[0]` is not a table here"),
         ("particles.alpah=0.9", "--set particles.alpah=0.9: key `particles.alpah`: unknown key"),

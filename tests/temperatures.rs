@@ -20,8 +20,11 @@ struct Measured {
 }
 
 fn measure(name: &str, steps: u64) -> Measured {
-    let sc = experiment_scene(name);
-    let p = kaen::scene::params::Params::<I16F16>::from_scene(&sc).unwrap();
+    measure_scene(&experiment_scene(name), steps)
+}
+
+fn measure_scene(sc: &kaen::scene::Scene, steps: u64) -> Measured {
+    let p = kaen::scene::params::Params::<I16F16>::from_scene(sc).unwrap();
     let t0 = p
         .sources
         .iter()
@@ -103,6 +106,25 @@ fn temperatures_stay_bounded_and_flames_end_in_the_domain() {
             "{name}: {} of {} flames left through the top",
             m.left_top,
             m.flame_births
+        );
+    }
+}
+
+/// The campfire's heart sits at a heat sum of about 27, below the 41 where eq. (8) gains
+/// heat; a clump the vortices press together can pass it. Over eight seeds and the whole
+/// run no particle passes 2 T0 (the scene's earlier constants, a heart at 0.99 a step,
+/// reached 2.07 T0 at seed 5).
+#[test]
+fn the_campfire_stays_below_2_t0_at_every_seed() {
+    let mut sc = experiment_scene("campfire");
+    for seed in 1..=8 {
+        sc.seed = seed;
+        let m = measure_scene(&sc, sc.steps);
+        println!("seed {seed}: hottest {:.3} T0", m.hottest / m.t0);
+        assert!(
+            m.hottest <= 2.0 * m.t0,
+            "seed {seed}: hottest {}",
+            m.hottest
         );
     }
 }
