@@ -1,6 +1,6 @@
 //! The whole step and each of its passes, per format.
 //!
-//! - `step_1e4/<format>`: one `Engine::step` of `experiments/campfire.toml` with its source
+//! - `step_1e4/<format>`: one `Engine::step` of `experiments/campfire.toml` with its sources
 //!   scaled and the engine warmed up to about 10^4 live particles (the real mix of passes);
 //! - `step_100k/<format>`: one step of `experiments/campfire_100k.toml` (the speed target:
 //!   about 10^5 particles and 200 vortices) after 200 steps of warm-up;
@@ -25,8 +25,15 @@ fn scene_file(name: &str) -> String {
 /// Campfire warmed up to about `target` live particles.
 fn warmed_campfire<N: Real>(target: usize) -> Engine<N> {
     let mut sc = scene::load_file(&scene_file("campfire")).unwrap();
-    // About 50 live particles per unit of rate at this scene's lifetimes.
-    sc.sources[0].rate = (target / 50).max(1) as u32;
+    // Every source scaled alike, so the nested sources keep the flame's shape. At this
+    // scene's lifetimes a unit of total rate keeps 100 to 170 particles alive (campfire's
+    // 28 a step hold 2,800 to 4,800): a total of target/100 (102 for 10^4) reaches 10^4 at
+    // step 115 in I16F16, well within the guard, and stays near it.
+    let total: u64 = sc.sources.iter().map(|s| u64::from(s.rate)).sum();
+    let want = (target as u64 / 100).max(1);
+    for s in &mut sc.sources {
+        s.rate = (u64::from(s.rate) * want).div_ceil(total.max(1)) as u32;
+    }
     let mut e = Engine::new(Params::<N>::from_scene(&sc).unwrap());
     let mut guard = 0;
     while e.world.particles.len() < target && guard < 400 {
