@@ -6,6 +6,7 @@
 
 mod common;
 use common::*;
+use kaen::num::vector::{Kernels, Path};
 use kaen::num::{Real, I16F16, I32F32};
 use kaen::step::Engine;
 
@@ -54,16 +55,39 @@ fn scene(mirrored: bool) -> String {
     s
 }
 
-/// Runs both scenes and checks after every step that each particle and vortex of one is
-/// the mirror image of the other's (the same index: both emit and die alike).
+/// Runs both scenes on every kernel path this CPU has (the vector paths compute the
+/// scalar rules' bits, so each must mirror too; the paths it lacks are named as skipped).
 fn mirror_images<N: Real>(steps: u64) {
-    let (mut a, mut b) = (engine::<N>(&scene(false)), engine::<N>(&scene(true)));
+    let here = Kernels::available();
+    let skipped: Vec<_> = Path::ALL
+        .into_iter()
+        .filter(|p| !here.iter().any(|k| k.path() == *p))
+        .map(Path::name)
+        .collect();
+    if !skipped.is_empty() {
+        println!(
+            "{}: skipped kernel paths this CPU lacks: {}",
+            N::NAME,
+            skipped.join(", ")
+        );
+    }
+    for kernels in here {
+        mirror_images_on::<N>(steps, kernels);
+    }
+}
+
+/// Runs both scenes on one kernel path and checks after every step that each particle and
+/// vortex of one is the mirror image of the other's (the same index: both emit and die
+/// alike).
+fn mirror_images_on<N: Real>(steps: u64, kernels: Kernels) {
+    let make = |m: bool| engine::<N>(&scene(m)).with_kernels(kernels);
+    let (mut a, mut b) = (make(false), make(true));
     let w = N::from_int(WIDTH);
     let mut seen = (0, 0, 0);
     for step in 1..=steps {
         a.step();
         b.step();
-        let at = |what: &str| format!("{} step {step}: {what}", N::NAME);
+        let at = |what: &str| format!("{} {} step {step}: {what}", N::NAME, kernels.name());
         same_particles(&a, &b, w, &at);
         same_vortices(&a, &b, w, &at);
         let p = &a.world.particles;
@@ -76,7 +100,16 @@ fn mirror_images<N: Real>(steps: u64) {
             .count();
     }
     // The scene did what it is for: many particles, both vortices, smoke.
-    assert!(seen.0 > 500 && seen.1 == 2 && seen.2 > 0, "{seen:?}");
+    assert!(
+        seen.0 > 500 && seen.1 == 2 && seen.2 > 0,
+        "{}: {seen:?}",
+        kernels.name()
+    );
+    println!(
+        "{} {}: mirror images for {steps} steps",
+        N::NAME,
+        kernels.name()
+    );
 }
 
 fn same_particles<N: Real>(a: &Engine<N>, b: &Engine<N>, w: N, at: &dyn Fn(&str) -> String) {
