@@ -31,7 +31,7 @@ fn figures(out: &Path, quick: bool) {
 /// (in the unit deviations.csv gives; I16F16's unit in the last place is 2^-16).
 const CAPS: &[(&str, f64)] = &[
     ("births", 0.3),
-    ("campfire", 1.0), // the straight height of the flame's sides, in base widths
+    ("campfire", 0.5),
     ("fig01_field", 1e-2),
     ("fig02_rankine", 1e-4),
     ("fig03_growth", 2e-3),
@@ -46,6 +46,22 @@ const CAPS: &[(&str, f64)] = &[
     ("fig12_torch", 2e-4),
     ("fig13_pot", 0.0),
 ];
+
+/// Deviations whose cap is not their figure's: (figure, the start of the quantity, cap).
+const QUANTITY_CAPS: &[(&str, &str, f64)] = &[
+    // In base widths: a tongue narrows within one, a column does not.
+    ("campfire", "height the flame keeps its base width", 1.0),
+    // Below 0.6 of its height: a squat block keeps it for all of it.
+    ("campfire", "share of its height the flame keeps", 0.6),
+];
+
+/// The cap of one deviation of a figure.
+fn cap_of(name: &str, quantity: &str, figure_cap: f64) -> f64 {
+    QUANTITY_CAPS
+        .iter()
+        .find(|(n, q, _)| *n == name && quantity.starts_with(q))
+        .map_or(figure_cap, |c| c.2)
+}
 
 struct Row {
     quantity: String,
@@ -96,8 +112,9 @@ fn every_figure_is_drawn_and_within_its_bounds() {
                 r.max,
                 r.bound
             );
+            let cap = cap_of(name, &r.quantity, *cap);
             assert!(
-                r.bound <= *cap,
+                r.bound <= cap,
                 "{name}: the bound {} of {} is looser than {cap}",
                 r.bound,
                 r.quantity

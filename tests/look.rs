@@ -62,17 +62,19 @@ fn a_campfire_is_a_body_of_flame_whose_tips_move() {
     });
     for (l, smoke) in &looks {
         println!(
-            "filled {:.3}, rows {}, heart {:.2}, edge {:.2}, straight {:.2}, smoke px {smoke}",
-            l.filled, l.rows, l.heart_yellow, l.edge_red, l.straight_sides
+            "filled {:.3}, rows {}, heart {:.2}, edge {:.2}, straight {:.2} widths, {:.2} of its height, smoke px {smoke}",
+            l.filled, l.rows, l.heart_yellow, l.edge_red, l.straight_sides, l.straight_share
         );
         assert!(l.filled > 0.9, "{} of the outline lit", l.filled);
         assert!(l.rows > 100, "the flame is {} rows tall", l.rows);
         // Tongues, not a column: the edges cool and end below the heart (eq. (8), rule 3'),
-        // so the flame narrows within a base width of its base.
+        // so the flame narrows within a base width of its base (a tall column does not),
+        // and below the middle of its height (a squat block does not).
         assert!(
-            l.straight_sides < 1.0,
-            "the flame keeps its base width for {:.2} base widths",
-            l.straight_sides
+            l.straight_sides < 1.0 && l.straight_share < 0.6,
+            "the flame keeps its base width for {:.2} base widths, {:.2} of its height",
+            l.straight_sides,
+            l.straight_share
         );
         assert!(*smoke > 2000, "{smoke} smoke pixels");
     }

@@ -37,7 +37,10 @@ pub fn entries() -> Vec<Entry> {
             caption: "The paper's figure 2: a Rankine vortex is a solid-body rotation inside its \
                       radius R (speed growing linearly to v_R) and a potential vortex outside \
                       (speed falling as 1/r). Drawn: the speed the engine's field gives along a \
-                      line from the centre, against eq. (1).",
+                      line from the centre, against eq. (1), and the two flows it joins at R, \
+                      each continued past R (the solid body's speed grows without bound, the \
+                      potential vortex's diverges at the centre): the Rankine vortex is the \
+                      smaller of the two at every r.",
             equation: "eq. (1): v = v_R r / R for r <= R, v_R R / r beyond",
             make: typed!(fig02),
         },
@@ -197,14 +200,23 @@ fn fig02<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let zero = (N::ZERO, N::ZERO);
     let k = 200i64;
     let (mut sim, mut eq) = (Vec::new(), Vec::new());
+    // The two flows eq. (1) joins at R, each drawn on past R up to twice v_R: the
+    // solid-body rotation v_R r / R and the potential vortex v_R R / r.
+    let (mut solid, mut potential) = (Vec::new(), Vec::new());
     for i in 1..=k {
         // Along +x from the centre, out to 4 R: the field there points along +y.
         let d = r.mul_ratio(4 * i, k);
         let (_, vy) = engine_velocity(&view, zero, x0.add(d), y0);
         let (rf, rr, vf) = (d.to_f64(), r.to_f64(), vr.to_f64());
-        let closed = if rf <= rr { vf * rf / rr } else { vf * rr / rf };
+        let (inner, outer) = (vf * rf / rr, vf * rr / rf);
         sim.push((rf, s * vy));
-        eq.push((rf, closed));
+        eq.push((rf, if rf <= rr { inner } else { outer }));
+        if rf <= 2.0 * rr {
+            solid.push((rf, inner));
+        }
+        if rf >= 0.5 * rr {
+            potential.push((rf, outer));
+        }
     }
     let got: Vec<f64> = sim.iter().map(|p| p.1).collect();
     let want: Vec<f64> = eq.iter().map(|p| p.1).collect();
@@ -220,7 +232,12 @@ fn fig02<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         y_label: "speed (units/s)".into(),
         series: vec![
             Series::line("engine", sim),
-            Series::closed_form("eq. (1)", eq),
+            Series::closed_form("solid body: v_R r / R", solid).color(1),
+            Series::closed_form("potential vortex: v_R R / r", potential).color(2),
+            Series::closed_form(
+                "eq. (1): the solid body inside R, the potential vortex outside",
+                eq,
+            ),
         ],
         residual: Some(Axis {
             label: "engine - eq. (1)".into(),

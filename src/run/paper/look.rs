@@ -47,13 +47,16 @@ pub fn tip_change(a: &[Option<usize>], b: &[Option<usize>]) -> f64 {
     d.iter().sum::<f64>() / d.len().max(1) as f64
 }
 
-/// How high the flame keeps its base width, in base widths: the rows from its lowest lit
-/// row up to where its width (lit pixels in a row, the mean over 5 rows) first falls below
-/// 4/5 of its base width (the widest such mean in its lowest fifth), over that base width.
-/// A block pushed straight up keeps it to its flat top (its height over its width, above 1
-/// for a column); the paper's tongues, whose thin edges cool and end first (eq. (8), rule
-/// (3)), narrow from near their base: a triangle gives a fifth of its height.
-pub fn straight_sides(m: &[bool], w: usize) -> f64 {
+/// Where a frame's flame keeps its base width: (the rows from its lowest lit row up to
+/// where its width first falls below 4/5 of its base width, that base width, the rows
+/// from its lowest lit row to its highest). A row's width is its lit pixels, the mean over
+/// the 5 rows around it (fewer at the ends); the base width is the widest such mean in the
+/// lowest fifth. None for a frame with no flame.
+fn kept_width(m: &[bool], w: usize) -> Option<(usize, f64, usize)> {
+    if w == 0 {
+        return None;
+    }
+    debug_assert_eq!(m.len() % w, 0, "a mask of whole rows");
     // Rows from the bottom of the frame up, from the lowest lit row to the highest.
     let mut counts: Vec<usize> = m
         .chunks(w)
@@ -69,14 +72,30 @@ pub fn straight_sides(m: &[bool], w: usize) -> f64 {
         let rows = &counts[at.saturating_sub(2)..(at + 3).min(n)];
         rows.iter().sum::<usize>() as f64 / rows.len() as f64
     };
-    let Some(base) = (0..n.div_ceil(5)).map(width).reduce(f64::max) else {
-        return 0.0;
-    };
+    let base = (0..n.div_ceil(5)).map(width).reduce(f64::max)?;
     let from = (0..n).find(|&y| width(y) == base).unwrap_or(0);
     let kept = (from..n)
         .find(|&y| width(y) * 5.0 < base * 4.0)
         .unwrap_or(n);
-    kept as f64 / base
+    Some((kept, base, n))
+}
+
+/// How high the flame keeps its base width, in base widths (see [`kept_width`]). A column
+/// keeps it to its top: its height over its width, above 1. The paper's tongues, whose
+/// thin edges cool and end first (eq. (8), rule (3)), narrow from near their base: a
+/// triangle keeps it for a fifth of its height, a third of its base width if it is half
+/// again as tall as wide. A squat block scores below 1 too: [`straight_share`] tells it.
+/// No flame gives infinity (no taper seen).
+pub fn straight_sides(m: &[bool], w: usize) -> f64 {
+    kept_width(m, w).map_or(f64::INFINITY, |(kept, base, _)| kept as f64 / base)
+}
+
+/// The share of its height over which the flame keeps its base width (see
+/// [`kept_width`]): 1 for a block or a column of any width, and for a flame that widens
+/// upwards; a fifth for a triangle. A tall flame with a thin wisp above a column scores
+/// low too: [`straight_sides`] tells it. No flame gives 1 (no taper seen).
+pub fn straight_share(m: &[bool], w: usize) -> f64 {
+    kept_width(m, w).map_or(1.0, |(kept, _, n)| kept as f64 / n as f64)
 }
 
 /// Colour classes of a pixel.
@@ -186,6 +205,7 @@ pub struct Look {
     pub smoke_lit: usize,
     pub tops: Vec<Option<usize>>,
     pub straight_sides: f64,
+    pub straight_share: f64,
 }
 
 /// The look of a frame from its parts; colours are judged on the flame's own light
@@ -204,6 +224,7 @@ pub fn look(p: &Parts, flame_rgb: &[u8], w: usize) -> Look {
         smoke_lit: sm.iter().filter(|&&v| v).count(),
         tops: tops(&fm, w),
         straight_sides: straight_sides(&fm, w),
+        straight_share: straight_share(&fm, w),
     }
 }
 
@@ -222,26 +243,47 @@ mod tests {
 
     #[test]
     fn a_block_keeps_its_width_and_a_triangle_does_not() {
-        let (w, h) = (40usize, 60usize);
-        // A block 20 wide and 60 tall, 5 empty rows above and below.
-        let block: Vec<bool> = (0..w * (h + 10))
-            .map(|i| (5..h + 5).contains(&(i / w)) && (10..30).contains(&(i % w)))
-            .collect();
-        assert!((straight_sides(&block, w) - 3.0).abs() < 1e-12);
-        // A triangle, base 40 at the bottom row, apex at the top; 10 empty rows above.
-        let tri: Vec<bool> = (0..w * (h + 10))
-            .map(|i| {
-                let (x, y) = (i % w, i / w);
-                let half = (y.saturating_sub(10) * w) / (2 * h);
-                y >= 10 && x + half >= w / 2 && x < w / 2 + half
-            })
-            .collect();
-        let t = straight_sides(&tri, w);
-        assert!(
-            (0.25..0.4).contains(&t),
-            "a triangle keeps its width {t} base widths"
-        );
-        assert_eq!(straight_sides(&vec![false; w * h], w), 0.0);
+        let w = 40usize;
+        // Blocks, 5 empty rows above and below: 20 wide and 60 tall, 36 wide and 20 tall.
+        let block = |bw: usize, bh: usize| -> Vec<bool> {
+            (0..w * (bh + 10))
+                .map(|i| (5..bh + 5).contains(&(i / w)) && (2..2 + bw).contains(&(i % w)))
+                .collect()
+        };
+        for (bw, bh) in [(20, 60), (36, 20)] {
+            let b = block(bw, bh);
+            assert_eq!(straight_share(&b, w), 1.0);
+            let s = straight_sides(&b, w);
+            assert!((s - bh as f64 / bw as f64).abs() < 1e-12, "{bw}x{bh}: {s}");
+        }
+        // Triangles, base 40 at the bottom row, apex at the top, 10 empty rows above: 60
+        // and 200 tall (a thin spire is still a taper).
+        let tri = |th: usize| -> Vec<bool> {
+            (0..w * (th + 10))
+                .map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    let half = (y.saturating_sub(10) * w) / (2 * th);
+                    y >= 10 && x + half >= w / 2 && x < w / 2 + half
+                })
+                .collect()
+        };
+        for th in [60, 200] {
+            let (share, sides) = (straight_share(&tri(th), w), straight_sides(&tri(th), w));
+            assert!(
+                (0.15..0.3).contains(&share),
+                "{th} tall: {share} of its height"
+            );
+            let want = share * th as f64 / w as f64;
+            assert!((sides - want).abs() < 0.1, "{th} tall: {sides} base widths");
+        }
+        assert!((0.25..0.4).contains(&straight_sides(&tri(60), w)));
+        // Upside down (widest at the top) it keeps its width: no taper upwards.
+        let flipped: Vec<bool> = tri(60).chunks(w).rev().flatten().copied().collect();
+        assert_eq!(straight_share(&flipped, w), 1.0);
+        // No flame: no taper seen.
+        assert_eq!(straight_share(&vec![false; w * 60], w), 1.0);
+        assert_eq!(straight_sides(&vec![false; w * 60], w), f64::INFINITY);
+        assert_eq!(straight_share(&[], 0), 1.0);
     }
 
     #[test]

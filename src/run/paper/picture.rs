@@ -23,9 +23,12 @@ pub fn entries() -> Vec<Entry> {
                       turbulent vortex field, rendered as ridge lines and composited with the smoke \
                       the cooling flames turn into (rule (3)'). Three frames, and what the look \
                       measures say of them: how much of the flame's outline is lit, how much of \
-                      its heart is yellow to white and of its edge red, for how many base widths \
-                      its sides stay straight (a tongue narrows within one, a column does not), \
-                      and how far its tips move between frames.",
+                      its heart is yellow to white (yellow in the panels' titles) and of its edge \
+                      red, for how many base widths \
+                      (w) and for what share of its height (h) its sides stay straight (a \
+                      tongue narrows within one width and below half its height; a column \
+                      keeps them for more widths, a squat block for all its height), and how \
+                      far its tips move between frames.",
             equation: "the look of a flame: a lit body, a hot heart, red edges, a tongue's taper, moving tips",
             make: typed!(campfire),
         },
@@ -286,6 +289,7 @@ fn campfire<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let cold_heart = worst(|l| 1.0 - l.heart_yellow);
     let pale_edge = worst(|l| 1.0 - l.edge_red);
     let column = worst(|l| l.straight_sides);
+    let block = worst(|l| l.straight_share);
     let tip = tips.iter().sum::<f64>() / tips.len().max(1) as f64;
     let size = (ex.opts.width + 40, ex.opts.height + 40);
     let panels = taken
@@ -293,11 +297,12 @@ fn campfire<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         .map(|(s, f, l)| {
             Panel::Image(image(
                 format!(
-                    "step {s}: {:.0}% lit, heart {:.0}% yellow-white, edge {:.0}% red, straight {:.1}",
+                    "step {s}: {:.0}% lit, heart {:.0}% yellow, edge {:.0}% red, straight {:.1} w, {:.0}% h",
                     100.0 * l.filled,
                     100.0 * l.heart_yellow,
                     100.0 * l.edge_red,
-                    l.straight_sides
+                    l.straight_sides,
+                    100.0 * l.straight_share
                 ),
                 f,
             ))
@@ -313,12 +318,14 @@ fn campfire<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         },
         // A body of flame, not dashes: at most a tenth of the outline dark. A heart that is
         // mostly yellow to white, an edge that is mostly red. Tongues that narrow within a
-        // base width of their base (`look::straight_sides`), not a column with a flat top.
+        // base width of their base (`look::straight_sides`), not a column with a flat top,
+        // and below the middle of their height (`look::straight_share`), not a squat block.
         deviations: vec![
             Deviation::new("unlit share of the flame's outline (worst frame)", "", one(unlit), 0.10),
             Deviation::new("share of the heart not yellow to white (worst frame)", "", one(cold_heart), 0.5),
             Deviation::new("share of the flame's edge not red (worst frame)", "", one(pale_edge), 0.5),
             Deviation::new("height the flame keeps its base width, in base widths (worst frame)", "", one(column), 1.0),
+            Deviation::new("share of its height the flame keeps its base width (worst frame)", "", one(block), 0.6),
         ],
         facts: vec![format!(
             "the flame's top moves {tip:.1} pixels per {every} steps on average (the tips change from frame to frame); frames at steps {shots:?}"

@@ -12,8 +12,8 @@ use plotters::prelude::*;
 pub enum Style {
     /// A simulated series: a solid line.
     Line,
-    /// A closed form: a thin dashed dark line, drawn over the simulated series so that it
-    /// shows where they follow it.
+    /// A closed form: a thin dashed line, dark unless given a colour, drawn over the
+    /// simulated series so that it shows where they follow it.
     ClosedForm,
     /// A reference level (a threshold, not an equation's curve): a thin dotted grey line.
     Reference,
@@ -241,10 +241,12 @@ impl Chart {
 }
 
 fn color_of(s: &Series, i: usize) -> RGBColor {
-    match s.style {
-        Style::ClosedForm => CLOSED_FORM,
-        Style::Reference => REFERENCE,
-        _ => COLORS[s.color.unwrap_or(i) % COLORS.len()],
+    // A closed form or a reference level is dark or grey unless it is given a colour: a
+    // chart with several (fig02's three profiles) tells them apart by colour.
+    match (&s.style, s.color) {
+        (Style::ClosedForm, None) => CLOSED_FORM,
+        (Style::Reference, None) => REFERENCE,
+        (_, c) => COLORS[c.unwrap_or(i) % COLORS.len()],
     }
 }
 
@@ -548,7 +550,27 @@ pub fn deviation(got: &[f64], want: &[f64]) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{label_offsets, LABEL_H};
+    use super::{color_of, label_offsets, Series, CLOSED_FORM, COLORS, LABEL_H, REFERENCE};
+
+    /// Closed forms and reference levels are dark and grey unless given a colour, which
+    /// they then keep; other series take their place's colour unless given one.
+    #[test]
+    fn a_closed_form_takes_a_colour_only_when_given_one() {
+        let pts = vec![(0.0, 0.0)];
+        assert_eq!(
+            color_of(&Series::closed_form("", pts.clone()), 3),
+            CLOSED_FORM
+        );
+        assert_eq!(color_of(&Series::reference("", pts.clone()), 3), REFERENCE);
+        let given = Series::closed_form("", pts.clone()).color(2);
+        assert_eq!(color_of(&given, 3), COLORS[2]);
+        assert_eq!(
+            color_of(&Series::reference("", pts.clone()).color(1), 0),
+            COLORS[1]
+        );
+        assert_eq!(color_of(&Series::line("", pts.clone()), 3), COLORS[3]);
+        assert_eq!(color_of(&Series::line("", pts).color(5), 3), COLORS[5]);
+    }
 
     /// Labels of points close together are moved apart until no two overlap; a label
     /// alone stays just above its point.
