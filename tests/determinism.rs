@@ -17,8 +17,8 @@ fn scenes() -> Vec<String> {
 
 /// Scenes whose golden hash is taken at another step. The speed scene grows to 10^5
 /// particles: its hash is taken early (about 3*10^4), which keeps the debug-build check in CI
-/// short. The moving pot reaches the flame at about step 205: its hash is taken after it has
-/// crossed it, so that its collisions with particles are in the hash.
+/// short. The moving pot first moves a particle at step 187: its hash is taken after it has
+/// crossed the flame, so that its collisions with particles are in the hash (tested below).
 const STEPS: &[(&str, u64)] = &[("campfire_100k", 20), ("pot_moving", 260)];
 
 fn golden_scene(name: &str, numeric: Numeric) -> Scene {
@@ -122,4 +122,37 @@ fn another_format_differs_but_f64_runs() {
     let b = hash_at(&golden_scene("campfire", Numeric::I32F32), 2);
     let c = hash_at(&golden_scene("campfire", Numeric::F64), 2);
     assert!(a != b && b != c && a != c);
+}
+
+/// pot_moving's golden step comes after its pot has met the flame, so the hash holds the
+/// pot's collisions with particles: without the pot the particles differ there, and at
+/// step 120 (where the hash was taken before) they do not yet.
+#[test]
+fn pot_movings_golden_step_holds_the_pots_collisions() {
+    use kaen::num::I16F16;
+    use kaen::scene::params::Params;
+    use kaen::step::Engine;
+    let with = golden_scene("pot_moving", Numeric::I16F16);
+    let mut without = with.clone();
+    without.obstacles.clear();
+    let engine = |sc: &Scene| Engine::new(Params::<I16F16>::from_scene(sc).unwrap());
+    let (mut a, mut b) = (engine(&with), engine(&without));
+    let same = |a: &Engine<I16F16>, b: &Engine<I16F16>| {
+        let (p, q) = (&a.world.particles, &b.world.particles);
+        p.len() == q.len() && p.x == q.x && p.y == q.y && p.temp == q.temp
+    };
+    let mut first_apart = None;
+    for s in 1..=with.steps {
+        a.step();
+        b.step();
+        if first_apart.is_none() && !same(&a, &b) {
+            first_apart = Some(s);
+        }
+    }
+    println!("pot_moving: the pot first changes a particle at step {first_apart:?}");
+    let s = first_apart.expect("the pot never touched a particle by the golden step");
+    assert!(
+        s > GOLDEN_STEPS && s < with.steps,
+        "the pot first changes a particle at step {s}"
+    );
 }
