@@ -1,7 +1,8 @@
 //! The whole step and each of its passes, per format.
 //!
-//! - `step_1e4/<format>`: one `Engine::step` of `experiments/campfire.toml` with its sources
-//!   scaled and the engine warmed up to about 10^4 live particles (the real mix of passes);
+//! - `step_1e4/<format>`: one `Engine::step` of `experiments/campfire.toml` four times as
+//!   dense (every rate x4, beta / 4: the same gain) and warmed up to 10^4 live particles
+//!   (the real mix of passes);
 //! - `step_100k/<format>`: one step of `experiments/campfire_100k.toml` (the speed target:
 //!   about 10^5 particles and 200 vortices) after 200 steps of warm-up;
 //! - `pass_1e4_<format>/<pass>`: the time of each pass the scene runs, measured inside real
@@ -22,25 +23,34 @@ fn scene_file(name: &str) -> String {
     format!("{}/experiments/{name}.toml", env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Campfire warmed up to about `target` live particles.
-fn warmed_campfire<N: Real>(target: usize) -> Engine<N> {
-    let mut sc = scene::load_file(&scene_file("campfire")).unwrap();
-    // Every source scaled alike, so the nested sources keep the flame's shape. At this
-    // scene's lifetimes a unit of total rate keeps 100 to 170 particles alive (campfire's
-    // 28 a step hold 2,800 to 4,800): a total of target/100 (102 for 10^4) reaches 10^4 at
-    // step 115 in I16F16, well within the guard, and stays near it.
-    let total: u64 = sc.sources.iter().map(|s| u64::from(s.rate)).sum();
-    let want = (target as u64 / 100).max(1);
-    for s in &mut sc.sources {
-        s.rate = (u64::from(s.rate) * want).div_ceil(total.max(1)) as u32;
-    }
+/// Campfire four times as dense, warmed up to 10^4 live particles. Every source emits four
+/// times as many (the nested sources keep the flame's shape) and beta is a quarter of the
+/// scene's, so that a particle's heat sum, four times as large, gives the same gain
+/// alpha + beta sum: the scene's fire, not one that runs away (scaling the rates alone
+/// heated its heart to 18 T0). The shipped scene's 28 a step keep 2,800 to 4,800 particles
+/// alive; 112 reach 10^4 within about 100 steps and hold 10^4 to 2 10^4 while criterion steps.
+fn warmed_campfire<N: Real>() -> Engine<N> {
+    const TARGET: usize = 10_000;
+    let file = scene_file("campfire");
+    let base = scene::load_file(&file).unwrap();
+    assert_eq!(
+        base.particles.beta.d.to_f64(),
+        0.001220703125,
+        "campfire's beta changed: change the quarter below"
+    );
+    let mut sets: Vec<String> = (base.sources.iter().enumerate())
+        .map(|(i, s)| format!("source[{i}].rate={}", s.rate * 4))
+        .collect();
+    sets.push("particles.beta=0.00030517578125".into()); // 5 * 2^-14, exact
+    let sc = scene::load_file_with(&file, &sets).unwrap();
     let mut e = Engine::new(Params::<N>::from_scene(&sc).unwrap());
-    let mut guard = 0;
-    while e.world.particles.len() < target && guard < 400 {
+    for _ in 0..400 {
+        if e.world.particles.len() >= TARGET {
+            return e;
+        }
         e.step();
-        guard += 1;
     }
-    e
+    panic!("campfire x4 did not reach {TARGET} particles in 400 steps");
 }
 
 /// A scene after `steps` steps.
@@ -92,15 +102,15 @@ fn bench_passes<N: Real>(c: &mut Criterion, label: &str, make: impl Fn() -> Engi
 }
 
 fn step_10k(c: &mut Criterion) {
-    bench_step(c, "step_1e4", warmed_campfire::<I16F16>(10_000), 5);
-    bench_step(c, "step_1e4", warmed_campfire::<I32F32>(10_000), 5);
-    bench_step(c, "step_1e4", warmed_campfire::<f64>(10_000), 5);
+    bench_step(c, "step_1e4", warmed_campfire::<I16F16>(), 5);
+    bench_step(c, "step_1e4", warmed_campfire::<I32F32>(), 5);
+    bench_step(c, "step_1e4", warmed_campfire::<f64>(), 5);
 }
 
 fn passes_10k(c: &mut Criterion) {
     // campfire is in a steady state: one warm-up serves every pass.
-    bench_passes(c, "1e4", || warmed_campfire::<I16F16>(10_000), u64::MAX / 2);
-    bench_passes(c, "1e4", || warmed_campfire::<f64>(10_000), u64::MAX / 2);
+    bench_passes(c, "1e4", warmed_campfire::<I16F16>, u64::MAX / 2);
+    bench_passes(c, "1e4", warmed_campfire::<f64>, u64::MAX / 2);
 }
 
 /// The passes campfire does not run: fuel emission, fuel heat and collisions (board, steps
