@@ -111,15 +111,21 @@ fn fig06<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         )),
         ..Chart::default()
     };
-    for i in 0..n {
+    for (i, g) in got.iter().enumerate().take(n) {
         let name = names.get(i).copied().unwrap_or("cell");
         chart
             .series
-            .push(Series::line(format!("{name}: engine"), got[i].clone()).color(i));
-        chart.series.push(Series::closed_form(
-            format!("{name}: exact"),
-            want[i].clone(),
-        ));
+            .push(Series::line(format!("{name}: engine"), g.clone()).color(i));
+    }
+    // One legend entry for the exact curves: drawn alike (dark, dashed, over the engine's
+    // line of each cell), three entries would not tell them apart.
+    for (i, w) in want.iter().enumerate() {
+        let name = if i == 0 {
+            "each cell: exact eq. (14)"
+        } else {
+            ""
+        };
+        chart.series.push(Series::closed_form(name, w.clone()));
     }
     let mut world = World::at_start(&params);
     world.fuels[0] = at_peak;

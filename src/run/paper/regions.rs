@@ -229,9 +229,17 @@ fn fig12<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
     let mut v = snapshot(&eng);
     v.vortices.clear();
     v.paths.push((trail, 1));
+    // The region's cells outlined over the particles: they lie under the flames they emit,
+    // and a region a few cells across is a few pixels at the domain's scale.
+    for c in &v.cells {
+        let h = c.side / 2.0;
+        let (x0, x1, y0, y1) = (c.x - h, c.x + h, c.y - h, c.y + h);
+        let square = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
+        v.paths.push((square, 4));
+    }
     v.particle_px = 2;
     v.title = format!(
-        "step {}: particles, the region, the path of its centre",
+        "step {}: particles, the region (purple), the path of its centre (blue)",
         eng.world.step
     );
     let f = &eng.params.fuels[0];
