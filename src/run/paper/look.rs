@@ -80,18 +80,19 @@ fn kept_width(m: &[bool], w: usize) -> Option<(usize, f64, usize)> {
     Some((kept, base, n))
 }
 
-/// How high the flame keeps its base width, in base widths (see [`kept_width`]). A column
-/// keeps it to its top: its height over its width, above 1. The paper's tongues, whose
-/// thin edges cool and end first (eq. (8), rule (3)), narrow from near their base: a
-/// triangle keeps it for a fifth of its height, a third of its base width if it is half
-/// again as tall as wide. A squat block scores below 1 too: [`straight_share`] tells it.
-/// No flame gives infinity (no taper seen).
+/// How high the flame keeps its base width (the widest 5-row mean width in its lowest
+/// fifth): the rows from its lowest lit row up to where its width first falls below 4/5
+/// of that, in base widths. A column keeps it to its top: its height over its width,
+/// above 1. The paper's tongues, whose thin edges cool and end first (eq. (8), rule (3)),
+/// narrow from near their base: a triangle keeps it for a fifth of its height, a third of
+/// its base width if it is half again as tall as wide. A squat block scores below 1 too:
+/// [`straight_share`] tells it. No flame gives infinity (no taper seen).
 pub fn straight_sides(m: &[bool], w: usize) -> f64 {
     kept_width(m, w).map_or(f64::INFINITY, |(kept, base, _)| kept as f64 / base)
 }
 
-/// The share of its height over which the flame keeps its base width (see
-/// [`kept_width`]): 1 for a block or a column of any width, and for a flame that widens
+/// The share of its height over which the flame keeps its base width (as in
+/// [`straight_sides`]): 1 for a block or a column of any width, and for a flame that widens
 /// upwards; a fifth for a triangle. A tall flame with a thin wisp above a column scores
 /// low too: [`straight_sides`] tells it. No flame gives 1 (no taper seen).
 pub fn straight_share(m: &[bool], w: usize) -> f64 {
