@@ -144,6 +144,11 @@ fn fig01<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         w.particles.len()
     );
     left.particle_px = 2;
+    let ccw = w.vortices.sign.iter().filter(|&&g| g > 0).count();
+    left.note = Some(format!(
+        "blue: counter-clockwise ({ccw}), green: clockwise ({}); red: particles",
+        w.vortices.len() - ccw
+    ));
     let mut right = DomainView::new(
         "(b) the velocity field on a 16 x 16 grid",
         wd.to_f64(),
