@@ -69,7 +69,7 @@ fn a_campfire_is_a_body_of_flame_whose_tips_move() {
         assert!(l.rows > 100, "the flame is {} rows tall", l.rows);
         // Tongues, not a column: the edges cool and end below the heart (eq. (8), rule 3'),
         // so the flame narrows within a base width of its base (a tall column does not),
-        // and below the middle of its height (a squat block does not).
+        // and within three fifths of its height (a squat block does not).
         assert!(
             l.straight_sides < 1.0 && l.straight_share < 0.6,
             "the flame keeps its base width for {:.2} base widths, {:.2} of its height",

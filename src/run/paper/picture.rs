@@ -26,7 +26,7 @@ pub fn entries() -> Vec<Entry> {
                       its heart is yellow to white (yellow in the panels' titles) and of its edge \
                       red, for how many base widths \
                       (w) and for what share of its height (h) its sides stay straight (a \
-                      tongue narrows within one width and below half its height; a column \
+                      tongue narrows within one width and within three fifths of its height; a column \
                       keeps them for more widths, a squat block for all its height), and how \
                       far its tips move between frames.",
             equation: "the look of a flame: a lit body, a hot heart, red edges, a tongue's taper, moving tips",
@@ -319,7 +319,7 @@ fn campfire<N: Real>(cx: &Ctx) -> Result<Made, RunError> {
         // A body of flame, not dashes: at most a tenth of the outline dark. A heart that is
         // mostly yellow to white, an edge that is mostly red. Tongues that narrow within a
         // base width of their base (`look::straight_sides`), not a column with a flat top,
-        // and below the middle of their height (`look::straight_share`), not a squat block.
+        // and within three fifths of their height (`look::straight_share`), not a squat block.
         deviations: vec![
             Deviation::new("unlit share of the flame's outline (worst frame)", "", one(unlit), 0.10),
             Deviation::new("share of the heart not yellow to white (worst frame)", "", one(cold_heart), 0.5),
